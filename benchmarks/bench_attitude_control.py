@@ -12,8 +12,8 @@ import time
 
 import numpy as np
 
-from rlv_igc.attitude_model import paper_inertia
-from rlv_igc.attitude_scenarios import THETA0, command, run_case
+from rlv_igc.vehicle import load_vehicle
+from rlv_igc.simulation import THETA0, command, run_case
 from rlv_igc.control import SAMPLE_TIME, make_controller
 from rlv_igc.machine import cpu_model
 
@@ -23,7 +23,7 @@ def bench_controller(n=2000, repeats=5):
     cmd = command("step")
     times = []
     for _ in range(repeats):
-        c = make_controller(paper_inertia(), "tuned")
+        c = make_controller(load_vehicle().inertia, "tuned")
         t0 = time.perf_counter()
         for k in range(n):
             th, thd = cmd(k * SAMPLE_TIME)

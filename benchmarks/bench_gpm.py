@@ -33,6 +33,13 @@ import numpy as np
 
 from rlv_igc import gpm
 from rlv_igc.gpm import examples as ex
+from rlv_igc.guidance import betts_guess, betts_ocp
+from rlv_igc.vehicle import load_vehicle
+
+
+def _betts():
+    """Betts' shuttle on the package's dynamics, non-rotating Earth (rlv_igc.guidance.betts)."""
+    return betts_ocp(load_vehicle().replace(Omega=0.0))
 from rlv_igc.machine import cpu_model
 
 SEED = 20261213  # same recorded seed as tests/conftest.py
@@ -46,8 +53,8 @@ def cold_solves(repeats):
         ("brachistochrone", ex.brachistochrone(), {"p": [10.0]}),
         ("orbit_raising", ex.orbit_raising(), {"guess": orbit_guess}),
         ("hyper_sensitive", ex.hyper_sensitive(), {"max_mesh_iterations": 10}),
-        ("shuttle_reentry", ex.shuttle_reentry(),
-         {"guess": ex.shuttle_guess(), "mesh": gpm.Mesh.uniform(10, 6)}),
+        ("shuttle_reentry", _betts(),
+         {"guess": betts_guess(), "mesh": gpm.Mesh.uniform(10, 6)}),
     ]
     print("\n1. cold solves with hp refinement (tol 1e-6), median of", repeats)
     print(f"{'problem':18s} {'wall s':>8s} {'mesh its':>8s} {'segs':>5s} {'n_var':>6s} "
@@ -152,13 +159,13 @@ def main():
     cold_solves(args.repeats)
     receding_horizon("brachistochrone", ex.brachistochrone(), gpm.Mesh.uniform(4, 8), [10.0],
                      np.arange(1, 13) * 0.1, [0.01, 0.01, 0.05], args.repeats)
-    shuttle = gpm.solve(ex.shuttle_reentry(), guess=ex.shuttle_guess(),
+    shuttle = gpm.solve(_betts(), guess=betts_guess(),
                         mesh=gpm.Mesh.uniform(10, 6), tol=1e-6)
     deg = np.pi / 180
-    receding_horizon("shuttle reentry (Betts)", ex.shuttle_reentry(), shuttle.mesh, None,
+    receding_horizon("shuttle reentry (Betts)", _betts(), shuttle.mesh, None,
                      np.arange(1, 16) * 100.0, [200.0, 1e-5, 1e-5, 20.0, 0.01 * deg, 0.05 * deg],
                      args.repeats, guess=shuttle)
-    graph_comparison(ex.shuttle_reentry(), shuttle.mesh, shuttle, args.repeats)
+    graph_comparison(_betts(), shuttle.mesh, shuttle, args.repeats)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """``python -m rlv_igc``: see :mod:`rlv_igc.cli`."""
 
-from .cli import main
+from rlv_igc.cli import main
 
 if __name__ == "__main__":
     raise SystemExit(main())

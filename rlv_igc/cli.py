@@ -54,7 +54,7 @@ COMMANDS = [
         "DIR/trajectory.npz (t, x (n x 8), u (n x 2), 1 s grid), DIR/summary.json (tf, cost, "
         "status, iterations, solve_time_s, mesh history, feasibility check) and plots. Exits 1 "
         "if the solve does not converge.",
-        "rlv_igc.guidance:_cli_arguments", "rlv_igc.guidance:_cli_run"),
+        "rlv_igc.cli:_trajectory_arguments", "rlv_igc.cli:_trajectory_run"),
     Command(
         "reproduce",
         "the main job: run every reproduced part and write a report beside the paper's values",
@@ -62,7 +62,7 @@ COMMANDS = [
         "their feasibility check, warm re-solves, the theory checks of the paper's gains, the "
         "attitude loop and the allocator; write DIR/report.md, DIR/report.json and figures. "
         "Exits 1 if a solve fails or a trajectory misses the stop test (35).",
-        "rlv_igc.reproduce:_cli_arguments", "rlv_igc.reproduce:_cli_run"),
+        "rlv_igc.cli:_reproduce_arguments", "rlv_igc.cli:_reproduce_run"),
 ]
 
 
@@ -114,11 +114,71 @@ def _model_arguments(p):
 
 
 def _model_run(args):
-    from .figures.model import write_model
-    from .vehicle import load_vehicle
+    from rlv_igc.figures.model import write_model
+    from rlv_igc.vehicle.model import load_vehicle
 
     vehicle = load_vehicle(args.vehicle)
     paths = write_model(args.out, vehicle, args.alpha, args.sigma, args.t_final)
     for name, path in paths.items():
         print(f"{name}: {path}")
     return 0
+
+
+def _guidance():
+    import rlv_igc.guidance
+    return rlv_igc.guidance
+
+
+# --- trajectory ---------------------------------------------------------------
+
+def _trajectory_arguments(p):
+    p.add_argument("--taem", choices=sorted(_guidance().TAEM_INTERFACES), default="original",
+                   help="TAEM interface of Sect. 4: original (80 kft, 2500 ft/s, -5 deg) or "
+                        "retarget (80 kft, 2000 ft/s, -6 deg)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
+    p.add_argument("--cost", choices=_guidance().COSTS, default="min_final_latitude",
+                   help="cost functional (default: the paper's minimum final latitude)")
+    p.add_argument("--vehicle", metavar="TOML", default=None,
+                   help="vehicle data file (default: the shipped surrogate)")
+    p.add_argument("--tol", type=float, default=1e-5, help="mesh tolerance of the hp refinement (1e-5)")
+
+
+def _trajectory_run(args):
+    import matplotlib
+    import numpy as np
+    matplotlib.use("Agg")
+
+    from rlv_igc.figures.guidance import write_trajectory
+    from rlv_igc.guidance import check_feasibility, solve_offline, taem_interface
+    from rlv_igc.vehicle import load_vehicle
+
+    vehicle = load_vehicle(args.vehicle)
+    sol = solve_offline(vehicle, args.taem, cost=args.cost, tol=args.tol)
+    extra = {}
+    if sol.success:
+        extra["feasibility"] = check_feasibility(sol, vehicle, taem_interface(args.taem)).summary()
+    paths = write_trajectory(args.out, sol, vehicle, args.taem, args.cost, extra=extra)
+    for name, path in paths.items():
+        print(f"{name}: {path}")
+    print(f"status {sol.status}, tf {sol.tf:.2f} s, final latitude {np.rad2deg(sol.xf[2]):.4f} deg, "
+          f"{sol.stats['total_iterations']} IPOPT iterations, {sol.stats['solve_time_s']:.2f} s")
+    if not sol.success:
+        print(f"error: the solve did not converge: {sol.message}")
+        return 1
+    return 0
+
+
+# --- reproduce ------------------------------------------------------------------
+
+def _reproduce_arguments(p):
+    p.add_argument("--out", default="results", metavar="DIR", help="output directory (default: results)")
+
+
+def _reproduce_run(args):
+    from pathlib import Path
+
+    from rlv_igc.reproduce import reproduce
+
+    data = reproduce(args.out)
+    print((Path(args.out) / "report.md").read_text())
+    return 0 if data["ok"] else 1

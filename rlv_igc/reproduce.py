@@ -17,26 +17,22 @@ import platform
 import time
 from pathlib import Path
 
-from .machine import cpu_model as _cpu_model
-
 import numpy as np
 
-__all__ = ["PAPER_REPORTED", "reproduce"]
+from rlv_igc.machine import cpu_model as _cpu_model
+from rlv_igc.paper import REPORTED as PAPER_REPORTED
+from rlv_igc.vehicle.model import load_vehicle
 
-#: Values the paper reports (Sect. 4, Fig. 2, Table 1).
-PAPER_REPORTED = {
-    "feedback_updates": 1818,
-    "resolve_time_s": {"min": 0.4, "max": 1.85, "mean": 0.5806},
-    "retarget_max_resolve_s": 3.1316,
-    "terminal_error": {"h_ft": 12.3438, "V_ft_s": 2.9226, "gamma_deg": 0.0985},
-}
+__all__ = ["reproduce"]
+
 
 
 
 def _trajectories(vehicle, out, lines, data):
-    from .feasibility import check_feasibility
-    from .figures.guidance import write_trajectory
-    from .guidance import solve_offline, taem_interface
+    from rlv_igc.guidance.feasibility import check_feasibility
+    from rlv_igc.figures.guidance import write_trajectory
+    from rlv_igc.guidance.offline import solve_offline
+    from rlv_igc.guidance.ocp import taem_interface
 
     sols = {}
     lines += ["## Off-line optimal trajectories (Step 1, GPM)", "",
@@ -68,7 +64,7 @@ def _trajectories(vehicle, out, lines, data):
 
 
 def _resolve_speed(vehicle, sol, lines, data, n=20):
-    from .guidance import OnlineGuidance
+    from rlv_igc.guidance.online import OnlineGuidance
 
     og = OnlineGuidance(vehicle, sol, taem="original")
     times, iters, ok = [], [], 0
@@ -91,10 +87,10 @@ def _resolve_speed(vehicle, sol, lines, data, n=20):
 
 
 def _theory(lines, data):
-    from . import theory
-    from .scenario import CONTROLLER_GAINS as K, OBSERVER_GAINS as k
+    from rlv_igc import theory
+    from rlv_igc.paper import CONTROLLER_GAINS as K, OBSERVER_GAINS as k
 
-    d2 = theory.paper_observer_delta2(0.0)["delta2"]
+    d2 = theory.paper_observer_delta2(load_vehicle().inertia, 0.0)["delta2"]
     l2 = theory.check_lemma2(k["k1"], k["k2"], k["k3"], k["k4"], 0.0, d2)
     outer = theory.check_theorem1(K["K1o"], K["K2o"], K["p"])
     inner = theory.check_theorem1(K["K1i"], K["K2i"], K["p"])
@@ -112,14 +108,14 @@ def _theory(lines, data):
 
 
 def _attitude(lines, data):
-    from .attitude_scenarios import run_case
-    from .attitude_sim import settling_time
+    from rlv_igc.simulation.runs import named_run
+    from rlv_igc.metrics import settling_time
 
     lines += ["## Attitude loop on the control-oriented model (17)–(18)", "",
               "5° steps in α, β and σ, the paper's ΔD and a +30 % inertia error, 5 ms sampling.", "",
               "| gains | settling to 0.1° (s) | final error (deg) |", "|---|---|---|"]
-    for preset, tf in (("paper", 120.0), ("tuned", 20.0)):
-        h = run_case(preset, "step", tf, 0.3)
+    for preset in ("paper", "tuned"):
+        h = named_run(f"attitude/{preset}-step-1.3I")
         err = np.linalg.norm(h.Theta - h.Theta_cmd, axis=1)
         ts = settling_time(h.t, err, np.deg2rad(0.1))
         settled = bool(np.isfinite(ts))
@@ -131,7 +127,7 @@ def _attitude(lines, data):
 
 
 def _allocation(vehicle, lines, data):
-    from .allocation import allocate_active_set, allocate_cvxpy
+    from rlv_igc.allocation.two_stage import allocate_active_set, allocate_cvxpy
 
     B = vehicle.moments.B
     rng = np.random.default_rng(20261213)  # recorded seed
@@ -163,8 +159,7 @@ def reproduce(out_dir):
     import matplotlib
 
     matplotlib.use("Agg")
-    from .figures.model import write_model
-    from .vehicle import load_vehicle
+    from rlv_igc.figures.model import write_model
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -188,7 +183,7 @@ def reproduce(out_dir):
               f"({PAPER_REPORTED['resolve_time_s']['min']}–{PAPER_REPORTED['resolve_time_s']['max']} s, "
               f"mean {PAPER_REPORTED['resolve_time_s']['mean']} s; retarget "
               f"{PAPER_REPORTED['retarget_max_resolve_s']} s) and the terminal errors "
-              f"(12.3438 ft, 2.9226 ft/s, 0.0985°) of Table 1, Figs. 2–5 — needs the closed-loop "
+              f"({PAPER_REPORTED['terminal_error']['h_ft']} ft, {PAPER_REPORTED['terminal_error']['V_ft_s']} ft/s, {PAPER_REPORTED['terminal_error']['gamma_deg']}°) of Table 1, Figs. 2–5 — needs the closed-loop "
               "simulation, which has not landed yet.", ""]
     data["ok"] = all(s.success for s in sols.values()) and all(
         data[f"trajectory_{k}"].get("feasibility", {}).get("within_tolerance", False) for k in sols)
@@ -197,13 +192,3 @@ def reproduce(out_dir):
     (out / "report.md").write_text("\n".join(lines) + "\n")
     (out / "report.json").write_text(json.dumps(data, indent=2, default=float) + "\n")
     return data
-
-
-def _cli_arguments(p):
-    p.add_argument("--out", default="results", metavar="DIR", help="output directory (default: results)")
-
-
-def _cli_run(args):
-    data = reproduce(args.out)
-    print((Path(args.out) / "report.md").read_text())
-    return 0 if data["ok"] else 1

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rlv_igc.aero import BettsAero, TableAero, load_aero_table
+from rlv_igc.vehicle import BettsAero, TableAero, load_aero_table
 from rlv_igc.errors import DataFileError, DimensionError, NonFiniteError
 from rlv_igc.vehicle import load_vehicle
 
@@ -132,7 +132,7 @@ def test_table_unknown_coefficient():
 def test_vehicle_with_table_aero(tmp_path):
     # A user's own deck: point [aero] at a table file.
     from rlv_igc.vehicle import DEFAULT_VEHICLE_PATH
-    from rlv_igc.aero import DEFAULT_TABLE_PATH
+    from rlv_igc.vehicle import DEFAULT_TABLE_PATH
     text = DEFAULT_VEHICLE_PATH.read_text().replace(
         'model = "betts"', f'model = "table"\ntable = "{DEFAULT_TABLE_PATH}"')
     p = tmp_path / "v.toml"
@@ -143,7 +143,7 @@ def test_vehicle_with_table_aero(tmp_path):
 
 
 def _table_vehicle(tmp_path):
-    from rlv_igc.aero import FULL_TABLE_PATH
+    from rlv_igc.vehicle import FULL_TABLE_PATH
     from rlv_igc.vehicle import DEFAULT_VEHICLE_PATH
     text = DEFAULT_VEHICLE_PATH.read_text().replace(
         'model = "betts"', f'model = "table"\ntable = "{FULL_TABLE_PATH}"')
@@ -156,8 +156,8 @@ def _table_vehicle(tmp_path):
 def test_full_table_vehicle_matches_analytic_six_dof(tmp_path):
     """A user's gridded deck (aero + moments vs alpha and Mach) drives the same 6-DOF model."""
     from rlv_igc.dynamics import six_dof_rhs
-    from rlv_igc.moments import TableMomentModel
-    from rlv_igc.scenario import INITIAL_STATE
+    from rlv_igc.vehicle import TableMomentModel
+    from rlv_igc.paper import INITIAL_STATE
     vt = _table_vehicle(tmp_path)
     assert isinstance(vt.moments, TableMomentModel)
     va = load_vehicle()
@@ -182,7 +182,7 @@ def test_full_table_vehicle_matches_analytic_six_dof(tmp_path):
 
 
 def test_table_moment_model_needs_mach_and_tables(tmp_path):
-    from rlv_igc.moments import TableMomentModel
+    from rlv_igc.vehicle import TableMomentModel
     vt = _table_vehicle(tmp_path)
     with pytest.raises(TypeError, match="needs the Mach number"):
         vt.moments.base_coefficients(0.5, 0.0, np.zeros(3), 5000.0)

@@ -10,12 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rlv_igc.allocation import (
-    AllocationResult,
-    Status,
-    allocate_active_set,
-    allocate_cvxpy,
-)
+from rlv_igc.allocation import AllocationResult, Status, allocate_active_set, allocate_cvxpy
 from rlv_igc.errors import DimensionError, InfeasibleError, NonFiniteError
 from tests.conftest import SEED
 
@@ -200,7 +195,7 @@ def test_cvxpy_inaccurate_is_not_success(B, monkeypatch):
 
 
 def test_cvxpy_problems_are_dpp_and_reused():
-    import rlv_igc.allocation_cvxpy as ac
+    import rlv_igc.allocation.cvxpy_reference as ac
 
     p1 = ac._stage1(3, 8)[0]
     p2 = ac._stage2(3, 8)[0]

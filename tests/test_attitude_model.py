@@ -8,19 +8,27 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rlv_igc.attitude_model import (
-    COS_BETA_MIN, R_det, R_matrix, R_matrix_printed, check_beta, control_oriented_rhs,
-    lumped_disturbance, paper_disturbance, paper_inertia, perturbed_inertia,
+from rlv_igc.vehicle import load_vehicle
+from rlv_igc.dynamics import (
+    COS_BETA_MIN,
+    R_det,
+    R_matrix,
+    R_matrix_printed,
+    check_beta,
+    control_oriented_rhs,
+    lumped_disturbance,
+    paper_disturbance,
 )
+from rlv_igc.vehicle import perturbed_inertia
 from rlv_igc.errors import DimensionError, NonFiniteError, SingularityError
-from rlv_igc.rigid_body import euler_rhs
+from rlv_igc.dynamics import euler_rhs
 
 angles = st.floats(-1.4, 1.4)
 
 
 def test_paper_inertia_values():
     # Sect. 4: Ixx = 434,270, Ixz = 17,880, Iyy = 961,200, Izz = 1,131,541 slug ft^2
-    I = paper_inertia()
+    I = load_vehicle().inertia
     assert I[0, 0] == 434270.0 and I[1, 1] == 961200.0 and I[2, 2] == 1131541.0
     assert I[0, 2] == I[2, 0] == -17880.0
     assert I[0, 1] == I[1, 2] == 0.0
@@ -72,7 +80,7 @@ def test_singular_beta_raises():
 
 
 def test_control_oriented_rhs_is_17_18():
-    I = paper_inertia()
+    I = load_vehicle().inertia
     Theta, omega = np.array([0.6, 0.05, -0.3]), np.array([0.01, -0.02, 0.03])
     M, dF, dD = np.array([1e3, -2e3, 5e2]), np.array([1e-3, 0, -1e-3]), paper_disturbance(3.0)
     Td, wd = control_oriented_rhs(Theta, omega, M, I, dF=dF, dD=dD)
@@ -93,7 +101,7 @@ def test_paper_disturbance_closed_form():
 
 
 def test_perturbed_inertia():
-    I = paper_inertia()
+    I = load_vehicle().inertia
     np.testing.assert_allclose(perturbed_inertia(I, 0.3), 1.3 * I)
     np.testing.assert_allclose(perturbed_inertia(I, -0.3), 0.7 * I)
     with pytest.raises(ValueError, match="fraction must be finite and > -1"):
@@ -103,7 +111,7 @@ def test_perturbed_inertia():
 
 
 def test_lumped_disturbance_nominal_is_Iinv_dD():
-    I = paper_inertia()
+    I = load_vehicle().inertia
     dD = paper_disturbance(10.0)
     omega = np.array([0.02, -0.01, 0.03])
     np.testing.assert_allclose(lumped_disturbance(omega, np.ones(3), I, I, dD),
@@ -113,7 +121,7 @@ def test_lumped_disturbance_nominal_is_Iinv_dD():
 @pytest.mark.parametrize("c", [0.7, 1.3])
 def test_lumped_disturbance_scaled_inertia(c):
     """For I_true = c I: dF2 = (1/c - 1) I^-1 M + I^-1 dD / c (gyro terms cancel)."""
-    I = paper_inertia()
+    I = load_vehicle().inertia
     omega, M, dD = np.array([0.05, -0.04, 0.03]), np.array([3e4, -1e4, 2e4]), paper_disturbance(7.0)
     got = lumped_disturbance(omega, M, I, c * I, dD)
     want = (1 / c - 1) * np.linalg.solve(I, M) + np.linalg.solve(I, dD) / c

@@ -18,8 +18,8 @@ import pytest
 
 from rlv_igc import gpm
 from rlv_igc import guidance as G
-from rlv_igc.constraints import heat_rate
-from rlv_igc.feasibility import simulate_open_loop
+from rlv_igc.vehicle import heat_rate
+from rlv_igc.guidance import simulate_open_loop
 from rlv_igc.vehicle import load_vehicle
 
 # (heat-rate limit, tf s, lat(tf) deg): Betts 2010, sect. 6.1; dymos test_reentry.py

@@ -1,8 +1,10 @@
 """Command line: help for every subcommand, the model subcommand's outputs."""
 
 import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -74,3 +76,41 @@ def test_figure_data_functions():
     g = glide_data(v, t_final=50.0, n_out=11)
     assert g["stopped"] == "t_final" and g["x"].shape == (6, 11)
     assert set(g["constraints"]) == {"heat_rate", "dynamic_pressure", "normal_load"}
+
+
+@pytest.mark.slow
+def test_cli_from_a_non_editable_wheel(tmp_path):
+    """Build a wheel, install it (no deps) into a target directory, and run the
+    subcommands from there: the data files ship and the loader finds them."""
+    root = Path(__file__).resolve().parent.parent
+    wheels = tmp_path / "wheels"
+    r = subprocess.run([sys.executable, "-m", "pip", "wheel", str(root), "--no-deps", "--no-build-isolation",
+                        "-w", str(wheels), "-q"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    (whl,) = wheels.glob("rlv_igc-*.whl")
+    target = tmp_path / "site"
+    r = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "--target", str(target), str(whl), "-q"],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    env = dict(os.environ, PYTHONPATH=str(target), MPLBACKEND="Agg")
+    where = subprocess.run([sys.executable, "-c", "import rlv_igc.vehicle.data_dir as d, rlv_igc; "
+                            "print(rlv_igc.__file__); print(d.DATA_DIR); print((d.DATA_DIR / 'vehicle.toml').is_file())"],
+                           capture_output=True, text=True, cwd=tmp_path, env=env, timeout=120)
+    lines = where.stdout.split()
+    assert where.returncode == 0, where.stderr
+    assert lines[0].startswith(str(target)) and lines[1].startswith(str(target)) and lines[2] == "True"
+    for cmd in (["model", "--out", str(tmp_path / "m")], ["trajectory", "--help"], ["reproduce", "--help"]):
+        r = subprocess.run([sys.executable, "-m", "rlv_igc", *cmd], capture_output=True, text=True, cwd=tmp_path,
+                           env=env, timeout=300)
+        assert r.returncode == 0, (cmd, r.stderr)
+    assert (tmp_path / "m").is_dir() and any((tmp_path / "m").iterdir())
+
+
+def test_shipped_data_directory_is_where_the_loader_looks():
+    from rlv_igc.vehicle import DATA_DIR, DEFAULT_VEHICLE_PATH
+    from rlv_igc.vehicle.aero import DEFAULT_TABLE_PATH, FULL_TABLE_PATH
+
+    root = Path(__file__).resolve().parent.parent / "rlv_igc" / "data"
+    assert DATA_DIR == root
+    for p in (DEFAULT_VEHICLE_PATH, DEFAULT_TABLE_PATH, FULL_TABLE_PATH):
+        assert p.parent == DATA_DIR and p.is_file()

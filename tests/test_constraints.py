@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from rlv_igc.constraints import dynamic_pressure, heat_rate, lift_drag, normal_load, path_constraints
+from rlv_igc.vehicle import dynamic_pressure, heat_rate, lift_drag, normal_load, path_constraints
 from rlv_igc.dynamics import translational_rhs
-from rlv_igc.scenario import INITIAL_STATE, TAEM_ORIGINAL
+from rlv_igc.paper import INITIAL_STATE, TAEM_ORIGINAL
 from rlv_igc.vehicle import load_vehicle
 
 VEH = load_vehicle()

@@ -8,17 +8,24 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from rlv_igc.attitude_model import R_matrix, paper_disturbance, paper_inertia
+from rlv_igc.vehicle import load_vehicle
+from rlv_igc.dynamics import R_matrix, paper_disturbance
 from rlv_igc.control import (
-    PRESETS, SAMPLE_TIME, TUNED_GAINS, TUNED_INNER_OBSERVER_GAINS, TUNED_OUTER_OBSERVER_GAINS,
-    AttitudeController, ControllerGains, make_controller,
+    PRESETS,
+    SAMPLE_TIME,
+    TUNED_GAINS,
+    TUNED_INNER_OBSERVER_GAINS,
+    TUNED_OUTER_OBSERVER_GAINS,
+    AttitudeController,
+    ControllerGains,
+    make_controller,
 )
 from rlv_igc.errors import DimensionError, NonFiniteError, SingularityError
-from rlv_igc.observers import DisturbanceObserver, ObserverGains
-from rlv_igc.rigid_body import euler_rhs
-from rlv_igc.sosm import pow_vec
+from rlv_igc.control import DisturbanceObserver, ObserverGains
+from rlv_igc.dynamics import euler_rhs
+from rlv_igc.control import pow_vec
 
-I = paper_inertia()
+I = load_vehicle().inertia
 
 
 def _primed(rng, **kw):
@@ -204,8 +211,12 @@ def test_closed_loops_26_28_property(alpha, beta, omega, x2o, x2i, z2o, z2i, dsi
 
 def test_lemma2_preset_satisfies_lemma2_and_tuned_does_not():
     """Cross-check with rlv_igc.theory.check_lemma2 (an independent implementation of (15))."""
-    from rlv_igc.control import (LEMMA2_DELTA2_INNER, LEMMA2_DELTA2_OUTER,
-                                 LEMMA2_INNER_OBSERVER_GAINS, LEMMA2_OUTER_OBSERVER_GAINS)
+    from rlv_igc.control import (
+        LEMMA2_DELTA2_INNER,
+        LEMMA2_DELTA2_OUTER,
+        LEMMA2_INNER_OBSERVER_GAINS,
+        LEMMA2_OUTER_OBSERVER_GAINS,
+    )
     from rlv_igc.theory import check_lemma2
     for g, d2 in ((LEMMA2_OUTER_OBSERVER_GAINS, LEMMA2_DELTA2_OUTER),
                   (LEMMA2_INNER_OBSERVER_GAINS, LEMMA2_DELTA2_INNER)):
@@ -219,14 +230,14 @@ def test_lemma2_preset_satisfies_lemma2_and_tuned_does_not():
 
 def test_lemma2_deltas_bound_the_disturbance_rates():
     """The delta2 behind preset "lemma2" really bound ||dF_dot|| of the test disturbances."""
-    from rlv_igc.attitude_scenarios import kinematic_disturbance
+    from rlv_igc.simulation import kinematic_disturbance
     from rlv_igc.control import LEMMA2_DELTA2_INNER, LEMMA2_DELTA2_OUTER
     from rlv_igc.theory import paper_observer_delta2
     t = np.linspace(0.0, 40.0, 400_001)
     dF1 = np.array([kinematic_disturbance(ti, None, None) for ti in t[::10]])
     rate = np.linalg.norm(np.gradient(dF1, t[::10], axis=0), axis=1).max()
     assert rate <= LEMMA2_DELTA2_OUTER < 1.01 * rate                   # pi/10 * ||[1,-.5,.5]|| 1e-3
-    d2 = paper_observer_delta2(0.0)["delta2"]
+    d2 = paper_observer_delta2(load_vehicle().inertia, 0.0)["delta2"]
     assert d2 <= LEMMA2_DELTA2_INNER < 1.01 * d2
 
 
@@ -247,13 +258,19 @@ def test_more_bad_inputs():
 
 
 def test_attitude_sim_bad_inputs():
-    from rlv_igc.attitude_sim import settling_time, simulate_attitude, steady_residual, step_command
-    c = AttitudeController(I)
-    cmd = step_command(np.zeros(3), np.zeros(3))
+    from rlv_igc.metrics import settling_time, steady_residual
+    from rlv_igc.simulation import Case, Command
+    cmd = Command("step", np.zeros(3), np.zeros(3))
     with pytest.raises(ValueError, match="t_final must be finite and >= one sample"):
-        simulate_attitude(c, np.zeros(3), np.zeros(3), cmd, 0.0)
-    with pytest.raises(DimensionError, match=r"inertia_true must have shape \(3, 3\)"):
-        simulate_attitude(c, np.zeros(3), np.zeros(3), cmd, 0.01, inertia_true=np.eye(2))
+        Case(load_vehicle(), cmd, t_final=0.0)
+    with pytest.raises(ValueError, match="inertia_error must be finite and > -1; found -1.0"):
+        Case(load_vehicle(), cmd, t_final=0.01, inertia_error=-1.0)
+    with pytest.raises(ValueError, match="preset must be one of"):
+        Case(load_vehicle(), cmd, t_final=0.01, preset="papr")
+    with pytest.raises(ValueError, match="Command kind must be 'step' or 'ramp'; found 'stp'"):
+        Command("stp", np.zeros(3))
+    with pytest.raises(TypeError, match="command must be a Command"):
+        Case(load_vehicle(), lambda t: None, t_final=0.01)
     t = np.arange(4.0)
     with pytest.raises(ValueError, match="tol must be finite and > 0"):
         settling_time(t, np.ones(4), 0.0)
@@ -265,8 +282,13 @@ def test_attitude_sim_bad_inputs():
 
 def _valid_calls():
     """One valid call per public entry point of the controller area (kwargs: the extra keyword)."""
-    from rlv_igc import attitude_scenarios as sc, attitude_sim as asim, lyapunov as ly, sosm, theory as th
-    from rlv_igc.differentiator import LevantDifferentiator
+    from rlv_igc.simulation import runs as sc
+    from rlv_igc import metrics
+    from rlv_igc.simulation import Command
+    from rlv_igc.theory import lyapunov as ly
+    from rlv_igc.control import sosm
+    from rlv_igc import theory as th
+    from rlv_igc.control import LevantDifferentiator
     x = np.array([[0.1, 0.0, 0.0]])
     return [
         (AttitudeController, (I,), {}),
@@ -283,13 +305,13 @@ def _valid_calls():
         (th.check_lemma2, (1.0, 1.0, 2.0, 4.0), {}),
         (th.lemma2_matrices, (1.0, 1.0, 2.0, 4.0), {}),
         (th.check_theorem1, (1.0, 1.0, 0.8), {}),
-        (th.paper_observer_delta2, (), {}),
+        (th.paper_observer_delta2, (load_vehicle().inertia,), {}),
         (ly.theorem1_V, (x, x, 1.0, 1.0, 0.8), {}),
         (ly.lemma2_V, (x, x, 1.0, 1.0, 2.0, 4.0), {}),
         (ly.simulate_theorem1, (x, x, 1.0, 1.0, 0.8), {"t_final": 0.01}),
         (ly.simulate_lemma2, (x, x, 1.0, 1.0, 2.0, 4.0), {"t_final": 0.01}),
-        (asim.step_command, (np.zeros(3), np.zeros(3)), {}),
-        (asim.settling_time, (np.arange(2.0), np.zeros(2), 1.0), {}),
+        (Command, ("step", np.zeros(3), np.zeros(3)), {}),
+        (metrics.settling_time, (np.arange(2.0), np.zeros(2), 1.0), {}),
         (sc.command, ("step",), {}),
         (sc.run_case, ("tuned", "hold", 0.01, 0.3), {}),
     ]

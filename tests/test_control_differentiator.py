@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from rlv_igc.differentiator import LEVANT_LAMBDAS, LevantDifferentiator
+from rlv_igc.control import LEVANT_LAMBDAS, LevantDifferentiator
 from rlv_igc.errors import DimensionError, NonFiniteError
 
 DT = 0.005   # the controller's sampling period (Sect. 4)

@@ -7,20 +7,18 @@ matplotlib.use("Agg")
 import numpy as np
 import pytest
 
-from rlv_igc.attitude_model import paper_disturbance, paper_inertia, perturbed_inertia
-from rlv_igc.attitude_sim import simulate_attitude, step_command
-from rlv_igc.control import make_controller
+from rlv_igc.vehicle import load_vehicle
+from rlv_igc.simulation import Case, Command, run
 from rlv_igc.figures.control import attitude_tracking, error_norm_comparison, observer_estimates
 
-I = paper_inertia()
+I = load_vehicle().inertia
 THETA0 = np.radians([40.0, 0.0, 0.0])
 
 
 @pytest.fixture(scope="module")
 def history():
-    ctrl = make_controller(I, "tuned")
-    return simulate_attitude(ctrl, THETA0, np.zeros(3), step_command(THETA0, np.radians([1.0, 0, 1.0])),
-                             2.0, inertia_true=perturbed_inertia(I, 0.3), dD=paper_disturbance)
+    return run(Case(load_vehicle(), Command("step", THETA0, np.radians([1.0, 0, 1.0])), t_final=2.0,
+                    preset="tuned", inertia_error=0.3))
 
 
 def test_attitude_tracking(history):

@@ -16,11 +16,11 @@ import functools
 import numpy as np
 import pytest
 
-from rlv_igc.attitude_scenarios import command, kinematic_disturbance, run_case
-from rlv_igc.attitude_sim import settling_time, steady_residual
+from rlv_igc.simulation import NAMED_RUNS, command, kinematic_disturbance, named_case, named_run
+from rlv_igc.metrics import settling_time, steady_residual
 from rlv_igc.control import TUNED_OUTER_OBSERVER_GAINS
-from rlv_igc.observers import DisturbanceObserver, ObserverGains
-from rlv_igc.scenario import INERTIA_UNCERTAINTY
+from rlv_igc.control import DisturbanceObserver, ObserverGains
+from rlv_igc.paper import INERTIA_UNCERTAINTY
 
 DI = INERTIA_UNCERTAINTY   # Sect. 4: dI = 30 % I, run with both signs
 
@@ -33,14 +33,14 @@ def _moving_average(x, n=200):
 
 
 @functools.lru_cache(maxsize=None)
-def _run(preset, kind, t_final, frac, with_dF1=False, **kw):
-    """Each distinct case runs once (deterministic; saves test time)."""
-    return run_case(preset, kind, t_final, frac, with_dF1=with_dF1, **kw)
+def _run(name):
+    """The named runs of the attitude chapter (the notebook shows the same ones); each runs once."""
+    return named_run(f"attitude/{name}")
 
 
 @pytest.mark.parametrize("frac", [DI, -DI])
 def test_tuned_step_converges_and_observer_tracks_dF2(frac):
-    h = _run("tuned", "step", 30.0, frac)
+    h = _run("tuned-step-1.3I" if frac > 0 else "tuned-step-0.7I")
     so = h.sigma_o
     ts01 = settling_time(h.t, so, 0.1 * DEG)        # measured 8.1 s
     ts001 = settling_time(h.t, so, 0.01 * DEG)      # measured 10.3 s
@@ -58,7 +58,7 @@ def test_tuned_step_converges_and_observer_tracks_dF2(frac):
 
 @pytest.mark.parametrize("frac", [DI, -DI])
 def test_tuned_ramp_tracks(frac):
-    h = _run("tuned", "ramp", 25.0, frac)
+    h = _run("tuned-ramp-1.3I" if frac > 0 else "tuned-ramp-0.7I")
     n = np.linalg.norm(h.sigma_o, axis=1)
     during = (h.t > 3.0) & (h.t < 10.0)
     assert n[during].max() < 1e-3 * DEG              # ramp tracked (Theta*_dot feed-forward)
@@ -70,8 +70,8 @@ def test_tuned_ramp_tracks(frac):
 def test_observer_buys_rejection_of_kinematic_disturbance():
     """Regulation under dD, +30 % inertia and the surrogate dF1: the observers
     cut the residual by > 100x (measured 8.7e-8 vs 1.4e-4 rad, tuned gains)."""
-    full = _run("tuned", "hold", 40.0, DI, with_dF1=True)
-    base = _run("tuned", "hold", 40.0, DI, with_dF1=True, use_observers=False)
+    full = _run("tuned-hold-dF1")
+    base = _run("tuned-hold-dF1-no-observers")
     r_full = steady_residual(full.t, full.sigma_o, 20.0)
     r_base = steady_residual(base.t, base.sigma_o, 20.0)
     assert r_full < 3e-7 and r_base > 100 * r_full
@@ -85,8 +85,8 @@ def test_integrators_and_observers_vs_proportional_dynamic_inversion():
     """Baseline: the same loop without observers and without the SOSM integrators
     (a nonlinear-P dynamic inversion) keeps a residual under dD + inertia error
     (measured 2.7e-6 rad); the full scheme's is > 100x smaller."""
-    full = _run("tuned", "step", 30.0, DI)
-    base = _run("tuned", "step", 30.0, DI, use_observers=False, use_integrators=False)
+    full = _run("tuned-step-1.3I")
+    base = _run("tuned-step-1.3I-dynamic-inversion")
     r_full = steady_residual(full.t, full.sigma_o, 20.0)
     r_base = steady_residual(base.t, base.sigma_o, 20.0)
     assert r_base > 1e-6 and r_base > 100 * r_full
@@ -95,7 +95,7 @@ def test_integrators_and_observers_vs_proportional_dynamic_inversion():
 def test_paper_gains_are_slow_but_converge():
     """Sect. 4 gains: the 5 deg step (norm 8.66 deg) enters 1 deg at ~45 s and
     0.1 deg at ~85 s -- it does NOT settle within 60 s (see book/errata.md)."""
-    h = _run("paper", "step", 100.0, DI)
+    h = _run("paper-step-1.3I")
     so = h.sigma_o
     ts1 = settling_time(h.t, so, 1.0 * DEG)
     ts01 = settling_time(h.t, so, 0.1 * DEG)
@@ -140,10 +140,32 @@ def test_lemma2_observer_gains_also_converge():
     """Observer gains certified by Lemma 2 (preset "lemma2"): the step settles like
     the tuned set (measured 8.1 s to 0.1 deg) and the hold residual under dF1 stays
     far below the no-observer baseline (measured 3.9e-7 vs 1.4e-4 rad over
-    t >= 20 s of 40 s; the notebook's 30 s run gives 3.6e-7 over t >= 15 s)."""
-    h = _run("lemma2", "step", 30.0, DI)
+    t >= 20 s of the 30 s named run, which the notebook shows)."""
+    h = _run("lemma2-step-1.3I")
     assert settling_time(h.t, h.sigma_o, 0.1 * DEG) < 10.0
     assert steady_residual(h.t, h.sigma_o, 20.0) < 1e-6
-    full = _run("lemma2", "hold", 40.0, DI, with_dF1=True)
-    base = _run("tuned", "hold", 40.0, DI, with_dF1=True, use_observers=False)
+    full = _run("lemma2-hold-dF1")
+    base = _run("tuned-hold-dF1-no-observers")
     assert steady_residual(full.t, full.sigma_o, 20.0) * 100 < steady_residual(base.t, base.sigma_o, 20.0)
+
+
+def test_named_runs_are_values_of_the_engine():
+    """Every named run is a Case (picklable value) whose controller inertia is its vehicle's."""
+    import pickle
+    for name in NAMED_RUNS:
+        case = named_case(name)
+        assert case.name == name and case.plant == "control_oriented"
+        again = pickle.loads(pickle.dumps(case))
+        assert again.preset == case.preset and np.array_equal(again.truth_inertia, case.truth_inertia)
+    with pytest.raises(KeyError, match="no named run 'attitude/nope'"):
+        named_case("attitude/nope")
+
+
+def test_controller_inertia_comes_from_the_case_vehicle():
+    """A user's vehicle reaches the control branch: doubling the nominal inertia doubles M."""
+    from rlv_igc.simulation import make_case_controller
+    base = named_case("attitude/tuned-step-1.3I")
+    v2 = base.vehicle.replace(inertia=2.0 * base.vehicle.inertia)
+    c1, c2 = make_case_controller(base), make_case_controller(base.replace(vehicle=v2))
+    args = (0.0, np.radians([41.0, 0.5, 0.2]), np.array([0.01, -0.02, 0.005]), np.radians([40.0, 0, 0]), np.zeros(3))
+    np.testing.assert_allclose(c2.step(*args), 2.0 * c1.step(*args), rtol=1e-12)

@@ -8,9 +8,9 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from rlv_igc.errors import DimensionError, NonFiniteError
-from rlv_igc.observers import ObserverGains
+from rlv_igc.control import ObserverGains
 from rlv_igc.control import ControllerGains
-from rlv_igc.sosm import lemma2_rhs, pow_vec, theorem1_rhs
+from rlv_igc.control import lemma2_rhs, pow_vec, theorem1_rhs
 
 EXPONENTS = [0.0, 0.5, 0.8, 0.6]   # x/||x||, x/||x||^(1/2), p, 2p-1 (p = 0.8)
 

@@ -7,10 +7,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from rlv_igc.aero import BettsAero
+from rlv_igc.vehicle import BettsAero
 from rlv_igc.dynamics import gravity, translational_rhs
 from rlv_igc.errors import DimensionError, NonFiniteError
-from rlv_igc.scenario import INITIAL_STATE
+from rlv_igc.paper import INITIAL_STATE
 from rlv_igc.vehicle import load_vehicle
 
 VEH = load_vehicle()
@@ -214,10 +214,17 @@ def test_pole_and_vertical_flight_are_singular():
 
 # --- rotational motion ----------------------------------------------------------
 
-from rlv_igc.dynamics import (attitude_kinematics, euler_coefficients, euler_rhs_expanded,  # noqa: E402
-                              rotational_rhs, six_dof_rhs, velocity_frame_rate)
+from rlv_igc.dynamics import (
+    attitude_kinematics,
+    euler_coefficients,
+    euler_rhs_expanded,
+    rotational_rhs,
+    six_dof_rhs,
+    velocity_frame_rate,
+)
 from rlv_igc.errors import SingularityError  # noqa: E402
-from rlv_igc.rigid_body import euler_rhs, inertia_matrix  # noqa: E402
+from rlv_igc.dynamics import euler_rhs
+from rlv_igc.vehicle import inertia_matrix  # noqa: E402
 
 _fin = st.floats(-2.0, 2.0)
 
@@ -376,8 +383,8 @@ def test_kinematics_reduce_to_R_omega(rng):
 
 
 def test_kinematics_against_attitude_model_R():
-    """Cross-check with the control-oriented model's R of eq. (19) (rlv_igc.attitude_model)."""
-    from rlv_igc import attitude_model as am
+    """Cross-check with the control-oriented model's R of eq. (19) (rlv_igc.dynamics.control_oriented)."""
+    from rlv_igc.dynamics import control_oriented as am
     a, b = 0.5, 0.1
     w = np.array([0.03, -0.02, 0.05])
     ours = attitude_kinematics([a, b, 0.2], w, INITIAL_STATE, np.zeros(6), 0.0)
@@ -499,7 +506,7 @@ def test_printed_kinematics_errata(rng):
 def test_rotational_rhs_reduces_to_control_oriented_model():
     """Omega = 0, no translational rates: eqs. (7)-(12) reduce to (17)-(18) with dF = dD = 0
     (body rates and all three attitude rates; R of (19) with the corrected row 3, errata F5/F8)."""
-    from rlv_igc import attitude_model as am
+    from rlv_igc.dynamics import control_oriented as am
     v = VEH.replace(Omega=0.0)
     Th, w, M = np.array([0.6, 0.05, 0.3]), np.array([0.02, -0.01, 0.03]), np.array([1e5, -2e5, 3e4])
     ours = rotational_rhs(Th, w, M, INITIAL_STATE, np.zeros(6), v)

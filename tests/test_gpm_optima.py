@@ -164,11 +164,15 @@ def test_shuttle_reentry_betts():
     """Betts 2010, sec. 6.1: tf = 2008.59 s, lat_f = 34.1412 deg (max crossrange).
     Free tf, time-invariant, Mayer cost without tf: H = 0; longitude is cyclic
     with a free end, so lambda_lon = 0."""
-    sol = gpm.solve(ex.shuttle_reentry(), guess=ex.shuttle_guess(),
+    from rlv_igc.guidance import BETTS_PUBLISHED, betts_guess, betts_ocp
+    from rlv_igc.vehicle import load_vehicle
+
+    pub = BETTS_PUBLISHED["unconstrained"]
+    sol = gpm.solve(betts_ocp(load_vehicle().replace(Omega=0.0)), guess=betts_guess(),
                     mesh=gpm.Mesh.uniform(10, 6), tol=1e-6, max_mesh_iterations=6)
     assert sol.success, sol.message
-    assert abs(sol.tf - ex.SHUTTLE["tf_opt"]) < 0.01
-    assert abs(np.degrees(sol.xf[2]) - ex.SHUTTLE["lat_f_opt_deg"]) < 1e-4
+    assert abs(sol.tf - pub["tf"]) < 0.01
+    assert abs(np.degrees(sol.xf[2]) - pub["lat_f_deg"]) < 1e-4
     # |H| against the size of its terms |lambda_i f_i|
     n = sol.t.size
     f = np.array(sol.problem.mapped("dynamics", n)(sol.x, sol.u, sol.t[None, :], np.zeros((0, n))))

@@ -13,13 +13,14 @@ import json
 import numpy as np
 import pytest
 
-from rlv_igc import cli, gpm
+from rlv_igc import cli
+from rlv_igc import gpm
 from rlv_igc import guidance as G
-from rlv_igc.constraints import path_constraints
+from rlv_igc.vehicle import path_constraints
 from rlv_igc.errors import ConvergenceError, DimensionError, InfeasibleError, NonFiniteError
-from rlv_igc.feasibility import check_feasibility, simulate_open_loop
+from rlv_igc.guidance import check_feasibility, simulate_open_loop
 from rlv_igc.figures.guidance import SUMMARY_KEYS, summary_data, trajectory_data
-from rlv_igc.scenario import INITIAL_STATE, STOP_TOLERANCE
+from rlv_igc.paper import INITIAL_STATE, STOP_TOLERANCE
 from rlv_igc.vehicle import load_vehicle
 
 
@@ -210,8 +211,17 @@ def test_online_resolve_along_the_trajectory(online, offline):
         assert np.rad2deg(abs(sol.xf[2] - ref.xf[2])) < 0.05
     assert online.history[-1]["multiplier_warm_start"]
     assert len(online.history) == 3
-    a, s = online.commands([200.0, 1e6])
+    a, s, a_dot, s_dot = online.commands([200.0, 1e6])
     assert a[0] == pytest.approx(online.last.x0[6]) and s[1] == pytest.approx(online.last.xf[7])
+    # the command rates are the plan's virtual controls: they match the time
+    # derivative of the commands (central differences, to collocation accuracy)
+    tt, dt = online.last.t0 + np.array([20.0, 150.0, 300.0]), 1e-3
+    ap, sp, _, _ = online.commands(tt + dt)
+    am, sm, _, _ = online.commands(tt - dt)
+    _, _, ad, sd = online.commands(tt)
+    np.testing.assert_allclose(ad, (ap - am) / (2 * dt), atol=2e-5)
+    np.testing.assert_allclose(sd, (sp - sm) / (2 * dt), atol=2e-5)
+    assert np.max(np.abs(sd)) > 1e-4          # not trivially zero
 
 
 def test_online_retarget(vehicle, offline):

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
-import rlv_igc.scenario as scenario
+import rlv_igc.paper as paper
 
-DATA = Path(scenario.__file__).parent / "data"
+DATA = Path(paper.__file__).parent / "data"
 
 
 def _leaves(node, path=""):
@@ -59,14 +59,14 @@ def test_provenance_checker_catches_a_bare_number():
     assert not _ok_source(found["b.y"]["source"])
 
 
-def test_scenario_constants_cite_the_paper():
-    """Each constant of rlv_igc.scenario has a comment citing the paper's section."""
-    src = Path(scenario.__file__).read_text()
+def test_paper_constants_cite_the_paper():
+    """Each constant of rlv_igc.paper has a comment citing the paper's section."""
+    src = Path(paper.__file__).read_text()
     lines = src.splitlines()
     tree = ast.parse(src)
     for node in tree.body:
         if isinstance(node, ast.Assign) and isinstance(node.targets[0], ast.Name):
             name = node.targets[0].id
-            if name.isupper() and name in scenario.__all__:
+            if name.isupper() and name in paper.__all__:
                 above = "\n".join(lines[max(0, node.lineno - 5):node.lineno - 1])
-                assert "Sect." in above, f"scenario.{name} lacks a 'Sect.' citation in the comment above it"
+                assert "Sect." in above, f"paper.{name} lacks a 'Sect.' citation in the comment above it"

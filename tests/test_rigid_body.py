@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from rlv_igc.errors import DimensionError, NonFiniteError
-from rlv_igc.rigid_body import euler_rhs, inertia_matrix, skew
+from rlv_igc.dynamics import euler_rhs, skew
+from rlv_igc.vehicle import inertia_matrix
 
 PAPER_I = inertia_matrix(434270.0, 961200.0, 1131541.0, 17880.0)  # paper Sect. 4
 

@@ -12,15 +12,12 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from rlv_igc.attitude_model import (
-    lumped_disturbance,
-    paper_disturbance,
-    paper_inertia,
-    perturbed_inertia,
-)
+from rlv_igc.vehicle import load_vehicle
+from rlv_igc.dynamics import lumped_disturbance, paper_disturbance
+from rlv_igc.vehicle import perturbed_inertia
 from rlv_igc.control import ControllerGains
 from rlv_igc.errors import NonFiniteError
-from rlv_igc.lyapunov import (
+from rlv_igc.theory import (
     lemma2_V,
     lemma2_Vdot,
     lemma2_Vdot_bound,
@@ -32,7 +29,7 @@ from rlv_igc.lyapunov import (
     theorem1_Vdot,
     theorem1_Vdot_bound,
 )
-from rlv_igc.observers import ObserverGains
+from rlv_igc.control import ObserverGains
 from tests.conftest import SEED
 from rlv_igc.theory import (
     check_lemma2,
@@ -113,7 +110,7 @@ def test_zero_delta_bounds_reduce_to_moreno_osorio():
 
 
 def test_paper_observer_gains_fail_only_the_k4_condition():
-    r = check_lemma2(*PAPER_OBS_K, 0.0, paper_observer_delta2(0.0)["delta2"])
+    r = check_lemma2(*PAPER_OBS_K, 0.0, paper_observer_delta2(load_vehicle().inertia, 0.0)["delta2"])
     assert r.conditions == {"k1": True, "k2": True, "k3": True, "k4": False}
     assert not r.satisfied and not r.certificate
     assert r.bounds["k4_Omega"] == pytest.approx(0.0858, abs=1e-4)
@@ -249,7 +246,7 @@ def test_bound_without_disturbance_terms_is_violated(rng):
 
 def test_paper_observer_gains_decrease_on_samples_although_uncertified(rng):
     # (15) fails at k4, yet this V still decreases on every sample: (15) is sufficient only
-    d2 = paper_observer_delta2(0.0)["delta2"]
+    d2 = paper_observer_delta2(load_vehicle().inertia, 0.0)["delta2"]
     margin, n_pos = lemma2_sampled_margin(rng, *PAPER_OBS_K, 0.0, d2, n=50_000)
     assert n_pos == 0 and margin < 0
     # ... but a delta2 of 0.3 rad/s^3 (k3 < 3 delta2) does produce counter-examples
@@ -393,7 +390,7 @@ def test_paper_disturbance_rate_max_matches_dense_sampling():
 
 def test_delta2_of_inertia_error_matches_lumped_disturbance(rng):
     # dF2 = I^-1 [dD/(1+f) - f/(1+f) M]: the gyroscopic terms cancel for I_t = (1+f) I
-    I = paper_inertia()
+    I = load_vehicle().inertia
     for f in (0.3, -0.3):
         It = perturbed_inertia(I, f)
         for _ in range(5):
@@ -403,12 +400,12 @@ def test_delta2_of_inertia_error_matches_lumped_disturbance(rng):
             got = lumped_disturbance(w, M, I, It, dD)
             want = np.linalg.solve(I, dD / (1 + f) - f / (1 + f) * M)
             assert np.allclose(got, want, rtol=1e-9, atol=1e-15)
-    d = paper_observer_delta2(0.0)
+    d = paper_observer_delta2(load_vehicle().inertia, 0.0)
     assert d["delta2"] == pytest.approx(np.linalg.norm(np.linalg.solve(I, np.ones(3))) * 1.2 * math.pi)
-    d = paper_observer_delta2(0.3, jerk_max=0.1)
+    d = paper_observer_delta2(load_vehicle().inertia, 0.3, jerk_max=0.1)
     assert d["inertia_part"] == pytest.approx(0.3 / 1.3 * 0.1)
     with pytest.raises(ValueError, match="inertia_error"):
-        paper_observer_delta2(-1.0)
+        paper_observer_delta2(load_vehicle().inertia, -1.0)
 
 
 def test_admissible_region_of_paper_gains_is_empty_and_repair_works():
@@ -417,7 +414,7 @@ def test_admissible_region_of_paper_gains_is_empty_and_repair_works():
     reg = lemma2_admissible_region(*PAPER_OBS_K, d1, d2)
     assert not reg["satisfied"].any()
     assert not reg["conditions"]["k4"].any()
-    d2p = paper_observer_delta2(0.0)["delta2"]
+    d2p = paper_observer_delta2(load_vehicle().inertia, 0.0)["delta2"]
     fx = lemma2_gain_fixes(*PAPER_OBS_K, 0.0, d2p)
     k4m = fx["k4_min"]
     assert check_lemma2(*PAPER_OBS_K[:3], k4m * (1 + 1e-9), 0.0, d2p).satisfied
@@ -436,7 +433,7 @@ def test_admissible_region_of_paper_gains_is_empty_and_repair_works():
 @pytest.mark.parametrize("f, jerk", [(0.0, 0.0), (0.3, math.radians(1.0)), (0.3, math.radians(5.0)),
                                      (-0.3, math.radians(5.0))])
 def test_suggested_gains_satisfy_lemma2(f, jerk):
-    d2 = paper_observer_delta2(f, jerk)["delta2"]
+    d2 = paper_observer_delta2(load_vehicle().inertia, f, jerk)["delta2"]
     fx = lemma2_gain_fixes(*PAPER_OBS_K, 0.0, d2)
     assert not check_lemma2(*PAPER_OBS_K, 0.0, d2).satisfied
     assert check_lemma2(*fx["suggested"], 0.0, d2).satisfied
@@ -446,7 +443,7 @@ def test_suggested_gains_satisfy_lemma2(f, jerk):
 
 
 def test_repaired_region_contains_paper_point():
-    d2p = paper_observer_delta2(0.0)["delta2"]
+    d2p = paper_observer_delta2(load_vehicle().inertia, 0.0)["delta2"]
     k4 = 1.1 * lemma2_gain_fixes(*PAPER_OBS_K, 0.0, d2p)["k4_min"]
     reg = lemma2_admissible_region(*PAPER_OBS_K[:3], k4, [0.0], [0.0, d2p])
     assert reg["satisfied"].all()

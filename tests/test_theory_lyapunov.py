@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from rlv_igc.vehicle import load_vehicle
 from rlv_igc.errors import DimensionError, NonFiniteError
 from rlv_igc.figures.theory import (
     fig_admissible_region,
@@ -17,9 +18,8 @@ from rlv_igc.figures.theory import (
     fig_remark3,
     fig_settling_vs_bound,
 )
-from rlv_igc.lyapunov import (
-    _lemma2_step,
-    _theorem1_step,
+from rlv_igc.theory.lyapunov import _lemma2_step, _theorem1_step
+from rlv_igc.theory import (
     lemma2_gradient,
     lemma2_time_bound,
     lemma2_V,
@@ -28,7 +28,7 @@ from rlv_igc.lyapunov import (
     remark3_jump,
     remark3_step_jumps,
     sample_states,
-    settling_time,
+    settling_times,
     simulate_lemma2,
     simulate_theorem1,
     theorem1_time_bound,
@@ -37,9 +37,9 @@ from rlv_igc.lyapunov import (
     verify_lemma2_samples,
     verify_theorem1_samples,
 )
-from rlv_igc.observers import ObserverGains
-from rlv_igc.sosm import lemma2_rhs, pow_vec, theorem1_rhs
-from rlv_igc.sosm import pow_rows as sosm_pow_rows
+from rlv_igc.control import ObserverGains
+from rlv_igc.control import lemma2_rhs, pow_vec, theorem1_rhs
+from rlv_igc.control import pow_rows as sosm_pow_rows
 from rlv_igc.theory import check_lemma2, check_theorem1, paper_observer_delta2
 
 G2, D2 = (2.0, 2.0, 5.0, 30.0), (0.2, 0.5)       # satisfies (15) (see test_theory.py)
@@ -127,7 +127,7 @@ def test_lemma2_gradient_and_vdot_against_finite_differences(rng):
             fd2 = (lemma2_V(x1[i], x2[i] + e, *G2) - lemma2_V(x1[i], x2[i] - e, *G2)) / (2 * e[j])
             assert fd1[0] == pytest.approx(g1[i, j], rel=1e-5, abs=1e-7)
             assert fd2[0] == pytest.approx(g2[i, j], rel=1e-5, abs=1e-7)
-    # V_dot along the independent rhs of rlv_igc.sosm
+    # V_dot along the independent rhs of rlv_igc.control.sosm
     D2v = 0.3 * np.ones(3)
     vd = lemma2_Vdot(x1, x2, *G2, 0.0, D2v)
     for i in range(30):
@@ -189,8 +189,8 @@ def test_implicit_euler_agrees_with_rk45_away_from_the_origin():
 def test_settling_time_helper():
     t = np.arange(5.0)
     V = np.array([[1.0, 1.0], [0.5, 1.0], [0.0, 1.0], [0.0, 1.0], [0.0, 1.0]])
-    out = settling_time(t, V, 1e-9)
-    assert out[0] == 2.0 and math.isnan(out[1])
+    out = settling_times(t, V, 1e-9)
+    assert out[0] == 2.0 and math.isinf(out[1])   # never settles: inf (rlv_igc.metrics)
 
 
 # ---------------------------------------------------------------- simulations (14)
@@ -214,7 +214,7 @@ def test_lemma2_finite_time_under_admissible_disturbances(rng, kind):
 def test_paper_observer_gains_converge_in_simulation(rng):
     # uncertified by (15) (k4 too small), yet the observer error (27) converges
     g = ObserverGains()
-    d2 = paper_observer_delta2(0.0)["delta2"]
+    d2 = paper_observer_delta2(load_vehicle().inertia, 0.0)["delta2"]
     x1, x2 = sample_states(rng, 6, log10_range=(-3, -1))
     res = simulate_lemma2(x1, x2, g.k1, g.k2, g.k3, g.k4, 0.0, d2, disturbance="worst_V",
                           h=1e-2, t_final=80.0)

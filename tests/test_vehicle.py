@@ -5,7 +5,7 @@ import pytest
 from scipy.optimize import linprog, lsq_linear
 
 from rlv_igc.errors import DataFileError, DimensionError
-from rlv_igc.moments import SURFACES, MomentModel
+from rlv_igc.vehicle import SURFACES, MomentModel
 from rlv_igc.vehicle import DEFAULT_VEHICLE_PATH, EXPECTED_UNITS, load_vehicle
 
 VEH = load_vehicle()

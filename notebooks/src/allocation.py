@@ -17,6 +17,7 @@
 # %%
 import numpy as np
 from rlv_igc.vehicle import load_vehicle
+from rlv_igc.allocation.sweeps import named_sweep
 from rlv_igc.figures import allocation as fa
 
 vehicle = load_vehicle()
@@ -33,7 +34,7 @@ print(vehicle.moments.B)
 # exactly with the least effort; above it the surfaces saturate and the
 # residual grows. The dotted black lines are the cvxpy reference.
 # %%
-pitch = fa.allocation_sweep_data(vehicle, axis=1)
+pitch = named_sweep(vehicle, "pitch")
 fig = fa.draw_allocation_sweep(pitch)
 # %% check
 print(f"reach {pitch['reach']:.4g} ft*lbf; statuses:",
@@ -45,8 +46,8 @@ print("active set vs cvxpy, max |difference| < 1e-6 rad:", pitch["max_difference
 # A lost surface is held at 0 and the others take its share, the
 # reconfiguration the paper motivates (Sect. 1). The reach shrinks.
 # %%
-roll = fa.allocation_sweep_data(vehicle, axis=0)
-roll_failed = fa.allocation_sweep_data(vehicle, axis=0, failed=[1])
+roll = named_sweep(vehicle, "roll")
+roll_failed = named_sweep(vehicle, "roll-REO-lost")
 fig = fa.draw_allocation_sweep(roll_failed, title="Roll moment, REO lost")
 # %% check
 print(f"roll reach: all surfaces {roll['reach']:.4g}, REO lost {roll_failed['reach']:.4g} ft*lbf")
@@ -58,7 +59,7 @@ print("agreement < 1e-6 rad:", roll["max_difference"] < 1e-6, roll_failed["max_d
 # A stuck surface's moment moves to the right-hand side; the others cancel it
 # where they can.
 # %%
-yaw_stuck = fa.allocation_sweep_data(vehicle, axis=2, stuck={7: np.deg2rad(10.0)})
+yaw_stuck = named_sweep(vehicle, "yaw-LR-stuck-10deg")
 fig = fa.draw_allocation_sweep(yaw_stuck, title="Yaw moment, LR stuck at +10 deg")
 # %% check
 print("LR held at 10 deg:", bool(np.allclose(np.rad2deg(yaw_stuck["delta_as"][:, 7]), 10.0)))

@@ -2,7 +2,7 @@
 # # Theory: Lemma 1, Lemma 2 and Theorem 1, executed
 #
 # This chapter turns the stability statements of Sect. 3.2 and the Appendix into
-# executable checks (`rlv_igc.theory`, `rlv_igc.lyapunov`) and asks whether the
+# executable checks (`rlv_igc.theory`, `rlv_igc.theory.lyapunov`) and asks whether the
 # paper's gains (Sect. 4) are justified by the paper's own lemmas.
 #
 # * **Lemma 1** (paper ref. [47]): $\dot V + cV^a \le 0$, $c>0$, $a\in(0,1)$ ⇒ settling time
@@ -26,9 +26,12 @@ import numpy as np
 import matplotlib
 import matplotlib.pyplot as plt
 
-from rlv_igc import theory, lyapunov
+from rlv_igc.vehicle import load_vehicle
+from rlv_igc import theory
+from rlv_igc.theory import lyapunov
+from rlv_igc.theory.experiments import LEMMA2_DEMO_DELTA, LEMMA2_DEMO_GAINS
 from rlv_igc.figures import theory as figs
-from rlv_igc.observers import ObserverGains
+from rlv_igc.control import ObserverGains
 from rlv_igc.control import ControllerGains
 
 SEED = 20261213          # the project's recorded seed (tests/conftest.py)
@@ -67,7 +70,7 @@ print(theory.lemma1_time_bound(4.0, 1.0, 0.5), round(theory.lemma1_time_bound(3.
 # $k_1>\sqrt{2\delta_2}$ is printed but not needed by this derivation; `check_lemma2`
 # reports the printed verdict (`satisfied`) and the derived one (`certificate`).
 # %% check
-d2_pure = theory.paper_observer_delta2(0.0)["delta2"]
+d2_pure = theory.paper_observer_delta2(load_vehicle().inertia, 0.0)["delta2"]
 r = theory.check_lemma2(*K_OBS, 0.0, d2_pure)
 print("paper observer gains, delta1 = 0, delta2 = %.3e" % d2_pure)
 print({k: round(v, 5) for k, v in r.bounds.items()})
@@ -81,7 +84,7 @@ print("delta = 0: k4 needs >", round(r0.bounds["k4_Omega"], 5), "; printed k4 ="
 # A gain set that does satisfy (15) with disturbances, and its decay constants
 # ($\dot V\le-\gamma_1V^{1/2}-\gamma_2V$):
 # %% check
-G, D = (2.0, 2.0, 5.0, 30.0), (0.2, 0.5)
+G, D = LEMMA2_DEMO_GAINS, LEMMA2_DEMO_DELTA
 rg = theory.check_lemma2(*G, *D)
 g1, g2 = theory.lemma2_decay(*G, *D)
 print(rg.satisfied, rg.certificate, round(g1, 5), round(g2, 5))
@@ -141,7 +144,7 @@ print("printed (48) constant: counter-examples found:", bad["n_violations"] > 0)
 # %% check
 for f, J, label in [(0.0, 0.0, "dD only"), (0.3, math.radians(1.0), "+30% I, J = 1 deg/s^3 (assumed)"),
                     (0.3, math.radians(5.0), "+30% I, J = 5 deg/s^3 (assumed)")]:
-    d2 = theory.paper_observer_delta2(f, J)["delta2"]
+    d2 = theory.paper_observer_delta2(load_vehicle().inertia, f, J)["delta2"]
     r = theory.check_lemma2(*K_OBS, 0.0, d2)
     fx = theory.lemma2_gain_fixes(*K_OBS, 0.0, d2)
     sc = None if fx["scale_interval"] is None else tuple(round(v, 4) for v in fx["scale_interval"])

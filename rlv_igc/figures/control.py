@@ -1,6 +1,6 @@
 """Figures of the attitude controller on the control-oriented model.
 
-Each function takes :class:`~rlv_igc.attitude_sim.AttitudeHistory`
+Each function takes :class:`~rlv_igc.simulation.History`
 results, returns the plotted arrays (degrees at this display edge) and,
 with ``draw=True``, draws them. Nothing here recomputes physics.
 """
@@ -25,7 +25,7 @@ def attitude_tracking(history, draw=True):
 
     Parameters
     ----------
-    history : AttitudeHistory
+    history : History
         A closed-loop run.
     draw : bool, optional
         Draw a 3-panel figure (default True).
@@ -39,11 +39,9 @@ def attitude_tracking(history, draw=True):
     Examples
     --------
     >>> import numpy as np
-    >>> from rlv_igc.attitude_model import paper_inertia
-    >>> from rlv_igc.attitude_sim import simulate_attitude, step_command
-    >>> from rlv_igc.control import make_controller
-    >>> h = simulate_attitude(make_controller(paper_inertia(), "tuned"), np.zeros(3),
-    ...                       np.zeros(3), step_command(np.zeros(3), [0.01, 0, 0]), 0.05)
+    >>> from rlv_igc.vehicle import load_vehicle
+    >>> from rlv_igc.simulation import Case, Command, run
+    >>> h = run(Case(load_vehicle(), Command("step", np.zeros(3), [0.01, 0, 0]), t_final=0.05, preset="tuned"))
     >>> attitude_tracking(h, draw=False)["sigma_o_deg"].shape
     (10, 3)
     """
@@ -77,7 +75,7 @@ def observer_estimates(history, window=200, draw=True):
 
     Parameters
     ----------
-    history : AttitudeHistory
+    history : History
         A closed-loop run.
     window : int, optional
         Moving-average length in samples (default 200 = 1 s at 5 ms); the
@@ -94,11 +92,9 @@ def observer_estimates(history, window=200, draw=True):
     Examples
     --------
     >>> import numpy as np
-    >>> from rlv_igc.attitude_model import paper_inertia
-    >>> from rlv_igc.attitude_sim import simulate_attitude, step_command
-    >>> from rlv_igc.control import make_controller
-    >>> h = simulate_attitude(make_controller(paper_inertia()), np.zeros(3),
-    ...                       np.zeros(3), step_command(np.zeros(3), np.zeros(3)), 0.1)
+    >>> from rlv_igc.vehicle import load_vehicle
+    >>> from rlv_igc.simulation import Case, Command, run
+    >>> h = run(Case(load_vehicle(), Command("step", np.zeros(3)), t_final=0.1))
     >>> observer_estimates(h, window=4, draw=False)["dF2_true"].shape
     (16, 3)
     """
@@ -133,7 +129,7 @@ def error_norm_comparison(histories, draw=True):
 
     Parameters
     ----------
-    histories : dict of str -> AttitudeHistory
+    histories : dict of str -> History
         Label to run (e.g. "SOSM + observers", "without observers").
     draw : bool, optional
         Draw one semilog panel (default True).
@@ -146,11 +142,9 @@ def error_norm_comparison(histories, draw=True):
     Examples
     --------
     >>> import numpy as np
-    >>> from rlv_igc.attitude_model import paper_inertia
-    >>> from rlv_igc.attitude_sim import simulate_attitude, step_command
-    >>> from rlv_igc.control import make_controller
-    >>> h = simulate_attitude(make_controller(paper_inertia()), np.zeros(3),
-    ...                       np.zeros(3), step_command(np.zeros(3), [0.01, 0, 0]), 0.02)
+    >>> from rlv_igc.vehicle import load_vehicle
+    >>> from rlv_igc.simulation import Case, Command, run
+    >>> h = run(Case(load_vehicle(), Command("step", np.zeros(3), [0.01, 0, 0]), t_final=0.02))
     >>> np.round(error_norm_comparison({"a": h}, draw=False)["a"][1], 3)
     array([0.573, 0.573, 0.573, 0.573])
     """

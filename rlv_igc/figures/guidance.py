@@ -2,7 +2,7 @@
 
 :func:`trajectory_data` turns a GPM solution into plain arrays on a dense
 grid (degrees for angles; path constraints from
-:mod:`rlv_igc.constraints`); :func:`draw_trajectory` draws them (matplotlib
+:mod:`rlv_igc.vehicle.constraints`); :func:`draw_trajectory` draws them (matplotlib
 imported lazily) and returns the figure; :func:`write_trajectory` writes
 ``trajectory.npz``, ``summary.json`` and the plots to a directory (the
 ``python -m rlv_igc trajectory`` subcommand).
@@ -18,8 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..constraints import path_constraints
-from ..guidance import STATE_NAMES, dense_trajectory
+from rlv_igc.vehicle.constraints import path_constraints
+from rlv_igc.dynamics import GUIDANCE_CONTROL_NAMES, GUIDANCE_STATE_NAMES
+from rlv_igc.guidance.offline import dense_trajectory
 
 __all__ = ["SUMMARY_KEYS", "trajectory_data", "summary_data", "draw_trajectory", "write_trajectory"]
 
@@ -49,7 +50,7 @@ def trajectory_data(solution, vehicle, dt=1.0):
         (values, limit)) and ``nodes_t`` (collocation times).
     """
     t, x, u = dense_trajectory(solution, dt)
-    deg = {n: np.rad2deg(x[:, i]) for i, n in enumerate(STATE_NAMES) if n in _DEG}
+    deg = {n: np.rad2deg(x[:, i]) for i, n in enumerate(GUIDANCE_STATE_NAMES) if n in _DEG}
     pc = path_constraints(x[:, 0], x[:, 3], x[:, 6], vehicle)
     return {"t": t, "x": x, "u": u, "deg": deg, "u_deg_s": np.rad2deg(u),
             "path": {k: (np.asarray(v, dtype=float), float(lim)) for k, (v, lim) in pc.items()},
@@ -125,7 +126,7 @@ def write_trajectory(out_dir, solution, vehicle, taem_name, cost_name, dt=1.0, e
     """Write ``trajectory.npz``, ``summary.json`` and ``trajectory.png``.
 
     ``extra`` (a dict) is merged into the summary (e.g. the feasibility
-    check of :func:`rlv_igc.feasibility.check_feasibility`).
+    check of :func:`rlv_igc.guidance.feasibility.check_feasibility`).
 
     Returns
     -------
@@ -138,7 +139,7 @@ def write_trajectory(out_dir, solution, vehicle, taem_name, cost_name, dt=1.0, e
     paths = {"trajectory": out / "trajectory.npz", "summary": out / "summary.json",
              "plot": out / "trajectory.png"}
     np.savez(paths["trajectory"], t=data["t"], x=data["x"], u=data["u"],
-             state_names=np.array(STATE_NAMES), control_names=np.array(["alpha_dot", "sigma_dot"]))
+             state_names=np.array(GUIDANCE_STATE_NAMES), control_names=np.array(GUIDANCE_CONTROL_NAMES))
     summary = {**summary_data(solution, taem_name, cost_name), **(extra or {})}
     paths["summary"].write_text(json.dumps(summary, indent=2))
     import matplotlib.pyplot as plt

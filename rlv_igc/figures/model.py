@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..constraints import path_constraints
-from ..dynamics import open_loop_glide
+from rlv_igc.vehicle.constraints import path_constraints
+from rlv_igc.dynamics.translational import open_loop_glide
 
 __all__ = ["aero_data", "limits_data", "glide_data", "draw_aero", "draw_glide", "write_model"]
 

@@ -1,13 +1,19 @@
 """Figures of the theory chapter: Lemma 2 region, Lyapunov traces, settling times.
 
 Each function computes its data with :mod:`rlv_igc.theory` and
-:mod:`rlv_igc.lyapunov`, returns it as a dict and, with ``draw=True``,
+:mod:`rlv_igc.theory.lyapunov`, returns it as a dict and, with ``draw=True``,
 draws it (the dict then also holds ``"figure"``).
 """
 
 import numpy as np
 
-from ..lyapunov import (
+from rlv_igc.theory.experiments import (
+    ADMISSIBLE_JERK_MAX, ADMISSIBLE_K4_FACTOR, LEMMA2_DEMO_DELTA, LEMMA2_DEMO_GAINS, REMARK3_GAINS,
+    REMARK3_STEPS, REMARK3_T_FINAL, SETTLING_LOG10_RANGE, SETTLING_T_FINAL, THEOREM1_DEMO_GAINS,
+    TRACES_LOG10_RANGE, TRACES_T_FINAL,
+)
+
+from rlv_igc.theory.lyapunov import (
     lemma2_time_bound,
     lemma2_Vdot_worst,
     remark3_step_jumps,
@@ -17,12 +23,9 @@ from ..lyapunov import (
     theorem1_time_bound,
     theorem1_Vdot,
 )
-from ..observers import ObserverGains
-from ..theory import (
-    lemma2_admissible_region,
-    lemma2_gain_fixes,
-    paper_observer_delta2,
-)
+from rlv_igc.control.observers import ObserverGains
+from rlv_igc.vehicle.model import load_vehicle
+from rlv_igc.theory.lemmas import lemma2_admissible_region, lemma2_gain_fixes, paper_observer_delta2
 
 __all__ = [
     "fig_admissible_region",
@@ -37,7 +40,7 @@ def _gains(g):
 
 
 def fig_admissible_region(gains=None, delta1_max=0.1, delta2_max=0.1, n=121,
-                          jerk_max=np.radians(5.0), draw=True):
+                          jerk_max=ADMISSIBLE_JERK_MAX, draw=True):
     """Admissible (delta1, delta2) region of Lemma 2 for observer gains.
 
     Draws, side by side, the region for ``gains`` (default: the paper's,
@@ -75,11 +78,11 @@ def fig_admissible_region(gains=None, delta1_max=0.1, delta2_max=0.1, n=121,
     g = _gains(gains if gains is not None else ObserverGains())
     d1 = np.linspace(0.0, delta1_max, n)
     d2 = np.linspace(0.0, delta2_max, n)
-    pure = paper_observer_delta2(0.0)["delta2"]
-    inert = paper_observer_delta2(0.3, jerk_max)["delta2"]
+    pure = paper_observer_delta2(load_vehicle().inertia, 0.0)["delta2"]
+    inert = paper_observer_delta2(load_vehicle().inertia, 0.3, jerk_max)["delta2"]
     points = {"dD only": (0.0, pure), "dD + 30% inertia (assumed jerk)": (0.0, inert)}
     fix = lemma2_gain_fixes(*g, 0.0, pure)
-    g_rep = (g[0], g[1], g[2], 1.1 * fix["k4_min"])
+    g_rep = (g[0], g[1], g[2], ADMISSIBLE_K4_FACTOR * fix["k4_min"])
     paper = lemma2_admissible_region(*g, d1, d2)
     rep = lemma2_admissible_region(*g_rep, d1, d2)
     out = {"delta1": d1, "delta2": d2, "paper": paper, "repaired": rep,
@@ -112,7 +115,7 @@ def fig_lyapunov_traces(rng, n_states=8, h=1e-3, draw=True):
     Lemma 2: gains ``(2, 2, 5, 30)`` with ``delta = (0.2, 0.5)`` (they
     satisfy (15)) under the pointwise worst disturbance; Theorem 1:
     ``k1 = k2 = 1``, ``p = 0.8``. Initial states from
-    :func:`rlv_igc.lyapunov.sample_states`.
+    :func:`rlv_igc.theory.lyapunov.sample_states`.
 
     Returns
     -------
@@ -126,9 +129,9 @@ def fig_lyapunov_traces(rng, n_states=8, h=1e-3, draw=True):
     >>> bool(np.all(np.diff(d["theorem1"]["V"], axis=0) <= 0))
     True
     """
-    x1, x2 = sample_states(rng, n_states, log10_range=(-1.0, 0.5))
-    g, d = (2.0, 2.0, 5.0, 30.0), (0.2, 0.5)
-    r2 = simulate_lemma2(x1, x2, *g, *d, disturbance="worst_V", h=h, t_final=4.0)
+    x1, x2 = sample_states(rng, n_states, log10_range=TRACES_LOG10_RANGE)
+    g, d = LEMMA2_DEMO_GAINS, LEMMA2_DEMO_DELTA
+    r2 = simulate_lemma2(x1, x2, *g, *d, disturbance="worst_V", h=h, t_final=TRACES_T_FINAL[0])
     m = x1.shape[1]
     X1 = r2.x1.reshape(-1, m)
     X2 = r2.x2.reshape(-1, m)
@@ -136,8 +139,8 @@ def fig_lyapunov_traces(rng, n_states=8, h=1e-3, draw=True):
     vd2 = np.zeros(X1.shape[0])
     vd2[ok] = lemma2_Vdot_worst(X1[ok], X2[ok], *g, *d)[0]
     vd2 = vd2.reshape(r2.V.shape)
-    k1, k2, p = 1.0, 1.0, 0.8
-    r1 = simulate_theorem1(x1, x2, k1, k2, p, h=h, t_final=20.0)
+    k1, k2, p = THEOREM1_DEMO_GAINS
+    r1 = simulate_theorem1(x1, x2, k1, k2, p, h=h, t_final=TRACES_T_FINAL[1])
     Y1 = r1.x1.reshape(-1, m)
     Y2 = r1.x2.reshape(-1, m)
     ok1 = np.linalg.norm(Y1, axis=1) > 0
@@ -184,12 +187,12 @@ def fig_settling_vs_bound(rng, n_states=16, h=1e-3, draw=True):
     >>> bool(np.all(d["theorem1"]["measured"] <= d["theorem1"]["bound_best"]))
     True
     """
-    x1, x2 = sample_states(rng, n_states, log10_range=(-2.0, 1.0))
-    g, d = (2.0, 2.0, 5.0, 30.0), (0.2, 0.5)
-    r2 = simulate_lemma2(x1, x2, *g, *d, disturbance="worst_V", h=h, t_final=6.0)
+    x1, x2 = sample_states(rng, n_states, log10_range=SETTLING_LOG10_RANGE)
+    g, d = LEMMA2_DEMO_GAINS, LEMMA2_DEMO_DELTA
+    r2 = simulate_lemma2(x1, x2, *g, *d, disturbance="worst_V", h=h, t_final=SETTLING_T_FINAL[0])
     T1, T2 = lemma2_time_bound(x1, x2, *g, *d)
-    k1, k2, p = 1.0, 1.0, 0.8
-    r1 = simulate_theorem1(x1, x2, k1, k2, p, h=h, t_final=30.0)
+    k1, k2, p = THEOREM1_DEMO_GAINS
+    r1 = simulate_theorem1(x1, x2, k1, k2, p, h=h, t_final=SETTLING_T_FINAL[1])
     Tb = theorem1_time_bound(x1, x2, k1, k2, p)
     Tbb = theorem1_time_bound(x1, x2, k1, k2, p, best=True)
     out = {"lemma2": {"measured": r2.t_settle, "bound": T1, "bound_sharp": T2},
@@ -221,7 +224,7 @@ def fig_settling_vs_bound(rng, n_states=16, h=1e-3, draw=True):
     return out
 
 
-def fig_remark3(h_list=(1e-2, 3e-3, 1e-3, 3e-4), draw=True):
+def fig_remark3(h_list=REMARK3_STEPS, draw=True):
     """Remark 3: the one-step jump of ``x2_dot`` versus step h, p = 1/2 and 0.8.
 
     Returns
@@ -237,8 +240,8 @@ def fig_remark3(h_list=(1e-2, 3e-3, 1e-3, 3e-4), draw=True):
     True
     """
     h = np.asarray(h_list, dtype=float)
-    j05 = remark3_step_jumps(1.0, 1.0, 0.5, h, t_final=4.0)
-    j08 = remark3_step_jumps(1.0, 1.0, 0.8, h, t_final=4.0)
+    j05 = remark3_step_jumps(*REMARK3_GAINS, 0.5, h, t_final=REMARK3_T_FINAL)
+    j08 = remark3_step_jumps(*REMARK3_GAINS, 0.8, h, t_final=REMARK3_T_FINAL)
     s05 = float(np.polyfit(np.log(h), np.log(j05), 1)[0])
     s08 = float(np.polyfit(np.log(h), np.log(j08), 1)[0])
     out = {"h": h, "jump_p05": j05, "jump_p08": j08, "slope_p05": s05, "slope_p08": s08}

@@ -14,8 +14,7 @@ from rlv_igc.gpm.problem import OptimalControlProblem
 
 __all__ = [
     "G0_SI", "brachistochrone", "brachistochrone_time", "orbit_raising",
-    "hyper_sensitive", "linear_quadratic", "linear_quadratic_exact", "SHUTTLE",
-    "shuttle_reentry", "shuttle_guess",
+    "hyper_sensitive", "linear_quadratic", "linear_quadratic_exact",
 ]
 
 #: standard gravity, m/s^2 (CGPM 1901; the value dymos uses for its brachistochrone)
@@ -163,91 +162,3 @@ def linear_quadratic_exact(t, tf=1.0):
     lam = np.sinh(tf - t) / c
     return {"x": np.cosh(tf - t) / c, "u": -lam, "lam": lam,
             "H": 0.5 / c**2, "J": 0.5 * np.tanh(tf)}
-
-
-#: Space Shuttle reentry data, Betts, *Practical Methods for Optimal Control
-#: and Estimation Using Nonlinear Programming*, 2nd ed., SIAM 2010, sec. 6.1,
-#: pp. 247-251 (also dymos ``examples/shuttle_reentry``). Units ft, slug, s, rad;
-#: aerodynamic fits in alpha in degrees as in the source.
-SHUTTLE = {
-    "rho0": 0.002378,        # slug/ft^3, sea-level density of the exponential model
-    "h_r": 23800.0,          # ft, density scale height
-    "S": 2690.0,             # ft^2, reference area
-    "weight": 203000.0,      # lbf
-    "g0": 32.174,            # ft/s^2, converts weight to mass
-    "mu": 0.14076539e17,     # ft^3/s^2, Earth gravitational parameter
-    "R_e": 20902900.0,       # ft, Earth radius
-    "a": (-0.20704, 0.029244),                   # C_L = a0 + a1 alpha_deg
-    "b": (0.07854, -0.61592e-2, 0.621408e-3),    # C_D = b0 + b1 alpha_deg + b2 alpha_deg^2
-    "tf_opt": 2008.59,       # s, published optimum (Betts 2010 p. 251; dymos test)
-    "lat_f_opt_deg": 34.1412,  # deg, published maximum crossrange latitude
-}
-
-
-def shuttle_reentry(**scaling):
-    """Betts' maximum-crossrange Space Shuttle reentry (no heating limit).
-
-    States [h, lon, lat, V, gamma, chi] (ft, rad, rad, ft/s, rad, rad) -- the
-    project's state order -- and controls [alpha, sigma] (rad). Start at
-    h = 260000 ft, V = 25600 ft/s, gamma = -1 deg, chi = 90 deg; end at
-    h = 80000 ft, V = 2500 ft/s, gamma = -5 deg; maximise the final latitude
-    with free tf. Published optimum: tf = 2008.59 s, lat_f = 34.1412 deg
-    (``SHUTTLE``; Betts 2010, sec. 6.1). Time-invariant with free tf and a
-    Mayer cost independent of tf, so H = 0 on the optimum.
-
-    Examples
-    --------
-    >>> shuttle_reentry().n_x, shuttle_reentry().n_u
-    (6, 2)
-    """
-    c = SHUTTLE
-    mass = c["weight"] / c["g0"]
-    deg = np.pi / 180.0
-
-    def f(x, u, t, p):
-        h, lat, v, gam, chi = x[0], x[2], x[3], x[4], x[5]
-        alpha_deg = u[0] / deg
-        c_l = c["a"][0] + c["a"][1] * alpha_deg
-        c_d = c["b"][0] + c["b"][1] * alpha_deg + c["b"][2] * alpha_deg**2
-        qbar = 0.5 * c["rho0"] * ca.exp(-h / c["h_r"]) * v**2
-        lift, drag = qbar * c["S"] * c_l, qbar * c["S"] * c_d
-        r = c["R_e"] + h
-        g = c["mu"] / r**2
-        return ca.vertcat(
-            v * ca.sin(gam),
-            v / r * ca.cos(gam) * ca.sin(chi) / ca.cos(lat),
-            v / r * ca.cos(gam) * ca.cos(chi),
-            -drag / mass - g * ca.sin(gam),
-            lift / (mass * v) * ca.cos(u[1]) + ca.cos(gam) * (v / r - g / v),
-            lift * ca.sin(u[1]) / (mass * v * ca.cos(gam))
-            + v / (r * ca.cos(lat)) * ca.cos(gam) * ca.sin(chi) * ca.sin(lat))
-
-    x0 = [260000.0, 0.0, 0.0, 25600.0, -1.0 * deg, 90.0 * deg]
-    lb = [0.0, -np.pi, -89 * deg, 1.0, -89 * deg, -np.pi]
-    ub = [300000.0, np.pi, 89 * deg, 30000.0, 89 * deg, np.pi]
-    lbf, ubf = list(lb), list(ub)
-    for i, v in ((0, 80000.0), (3, 2500.0), (4, -5.0 * deg)):
-        lbf[i] = ubf[i] = v
-    opts = {"t_scale": 1000.0, **scaling}
-    return OptimalControlProblem(
-        6, 2, f, x_bounds=(lb, ub), u_bounds=([-90 * deg, -89 * deg], [90 * deg, 1 * deg]),
-        x0_bounds=(x0, x0), xf_bounds=(lbf, ubf), tf_bounds=(100.0, 4000.0),
-        mayer=lambda x0, t0, xf, tf, p: -xf[2],
-        x_names=["h", "lon", "lat", "V", "gamma", "chi"], u_names=["alpha", "sigma"],
-        name="shuttle_reentry", **opts)
-
-
-def shuttle_guess():
-    """Straight-line guess for ``shuttle_reentry`` (tf = 2000 s, alpha 17 deg, sigma -75 deg).
-
-    Examples
-    --------
-    >>> shuttle_guess().tf
-    2000.0
-    """
-    from rlv_igc.gpm.guess import Guess
-
-    deg = np.pi / 180.0
-    x = [[260000.0, 80000.0], [0.0, 75 * deg], [0.0, 30 * deg], [25600.0, 2500.0],
-         [-1 * deg, -5 * deg], [90 * deg, 10 * deg]]
-    return Guess([0.0, 2000.0], x, [[17 * deg] * 2, [-75 * deg] * 2])

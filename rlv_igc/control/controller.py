@@ -12,7 +12,7 @@ Inner loop (rates omega -> moments M), with ``sigma_i = omega - omega*``:
 + x2i - dF2_hat``,  ``x2i' = -K2i p ||sigma_i||^(2(p-1)) sigma_i``   (25)
 
 with ``dF1_hat = z2o`` from observer (22) and ``dF2_hat = z2i`` from
-observer (24) (:mod:`rlv_igc.observers`). Substituting gives the closed
+observer (24) (:mod:`rlv_igc.control.observers`). Substituting gives the closed
 loops (26) and (28), i.e. Theorem 1's system (16) (checked in
 ``tests/test_control.py``).
 
@@ -30,7 +30,7 @@ so ``alpha*_dot`` and ``sigma*_dot`` are known exactly and
 ``beta*_dot = 0``. ``omega*_dot`` has no closed form in the sampled loop
 (``omega*`` contains the observer state z2o and the non-Lipschitz
 ``||sigma_o||^(p-1) sigma_o``), so it is estimated by Levant's robust
-exact differentiator (:mod:`rlv_igc.differentiator`; second order by
+exact differentiator (:mod:`rlv_igc.control.differentiator`; second order by
 default, so its first-derivative output is not the chattering top state).
 A raw finite difference would amplify the observers' sampled chatter and
 measurement noise by 1/dt = 200. Because observer
@@ -46,93 +46,28 @@ below ``cos_beta_min`` (default ``cos 85 deg``).
 import math
 from dataclasses import dataclass, field
 
+from rlv_igc.control.gains import PRESETS, ControllerGains
+
 import numpy as np
 
-from .attitude_model import COS_BETA_MIN, R_matrix, check_beta
-from .differentiator import LevantDifferentiator
-from .errors import DimensionError, NonFiniteError
-from .observers import DisturbanceObserver, ObserverGains
-from .rigid_body import skew
-from .scenario import CONTROLLER_GAINS, T_SAMPLE
-from .sosm import pow_vec
+from rlv_igc.dynamics.control_oriented import COS_BETA_MIN, R_matrix, check_beta
+from rlv_igc.control.differentiator import LevantDifferentiator
+from rlv_igc.errors import DimensionError, NonFiniteError
+from rlv_igc.control.observers import DisturbanceObserver, ObserverGains
+from rlv_igc.dynamics.rigid_body import skew
+from rlv_igc.paper import CONTROLLER_GAINS, T_SAMPLE
+from rlv_igc.control.sosm import pow_vec
 
 __all__ = [
     "SAMPLE_TIME",
-    "ControllerGains",
-    "TUNED_GAINS",
-    "TUNED_OUTER_OBSERVER_GAINS",
-    "TUNED_INNER_OBSERVER_GAINS",
-    "LEMMA2_DELTA2_OUTER",
-    "LEMMA2_DELTA2_INNER",
-    "LEMMA2_OUTER_OBSERVER_GAINS",
-    "LEMMA2_INNER_OBSERVER_GAINS",
+    "ControllerState",
     "AttitudeController",
-    "PRESETS",
     "make_controller",
 ]
 
 #: Sampling period of the rotational loop, s (Sect. 4: "5 ms").
 SAMPLE_TIME = T_SAMPLE
 
-
-@dataclass(frozen=True)
-class ControllerGains:
-    """Gains of the laws (23) and (25).
-
-    Defaults are the paper's, Sect. 4: ``K1o = 0.04, K2o = 0.01,
-    K1i = 0.2, K2i = 0.01, p = 0.8`` (:data:`rlv_igc.scenario.CONTROLLER_GAINS`).
-
-    Examples
-    --------
-    >>> ControllerGains().p
-    0.8
-    """
-
-    K1o: float = CONTROLLER_GAINS["K1o"]
-    K2o: float = CONTROLLER_GAINS["K2o"]
-    K1i: float = CONTROLLER_GAINS["K1i"]
-    K2i: float = CONTROLLER_GAINS["K2i"]
-    p: float = CONTROLLER_GAINS["p"]
-
-    def __post_init__(self):
-        for name in ("K1o", "K2o", "K1i", "K2i"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0.0):
-                raise ValueError(f"gain {name} must be finite and > 0; found {v}")
-        if not 0.5 < self.p < 1.0:
-            raise ValueError(f"p must satisfy 0.5 < p < 1 (Theorem 1, Remark 3); found {self.p}")
-
-
-#: Tuned gains (not the paper's; see ``book/errata.md`` and the notebook):
-#: K1 chosen from the finite-time bound of ``x' = -K1 |x|^p``,
-#: ``T = |x0|^(1-p) / (K1 (1-p))``, for T ~ 5 s (outer, 5 deg) and
-#: T ~ 1 s (inner, 0.05 rad/s); K2 = K1^2/4 (critical damping of the
-#: linear p -> 1 limit, ``s^2 + K1 s + K2``).
-TUNED_GAINS = ControllerGains(K1o=0.6, K2o=0.09, K1i=3.0, K2i=2.25, p=0.8)
-
-#: Tuned observer gains (not the paper's), one set per loop. Lemma 2
-#: needs k3 > 3 delta2 with delta2 a bound on ||dF_dot||; the sampled
-#: super-twisting term chatters with amplitude ~ k3 dt in z2, so k3 is
-#: sized to the disturbance rates instead of the paper's 0.35 (outer: the
-#: surrogate kinematic disturbance of the tests changes at ~3e-4 rad/s^2;
-#: inner: dD/I changes at ~1e-5 rad/s^3). k1 ~ 1.5 sqrt(k3) (Levant's
-#: first-order rule); k2, k4 put the linear poles of s^2 + k2 s + k4 at
-#: -1, -1 (outer) and -1, -2 (inner), rad/s.
-#: These do NOT satisfy Lemma 2's (15) (k4 < k4_Omega; see
-#: :func:`rlv_igc.theory.check_lemma2` and the errata); they were chosen
-#: for the sampled performance in ``tests/test_control_sim.py``.
-TUNED_OUTER_OBSERVER_GAINS = ObserverGains(k1=0.05, k2=2.0, k3=1.0e-3, k4=1.0)
-TUNED_INNER_OBSERVER_GAINS = ObserverGains(k1=0.02, k2=3.0, k3=1.0e-4, k4=2.0)
-
-#: Observer gains that DO satisfy Lemma 2's (15) (checked by
-#: ``rlv_igc.theory.check_lemma2`` in the tests) for delta1 = 0 and
-#: delta2 = :data:`LEMMA2_DELTA2_OUTER` / :data:`LEMMA2_DELTA2_INNER`:
-#: k3 ~ 10 delta2, k1 ~ 1.5 sqrt(k3),
-#: k2 = 0.5, k4 = 1.3 max(k4_Omega, k4_Psi) rounded up.
-LEMMA2_DELTA2_OUTER = 3.85e-4  # rad/s^2: max ||dF1_dot|| of the tests' surrogate dF1 (pi/10 * 1.22e-3)
-LEMMA2_DELTA2_INNER = 1.03e-5  # rad/s^3: max ||I^-1 dD_dot|| of Sect. 4's dD (no inertia-error term)
-LEMMA2_OUTER_OBSERVER_GAINS = ObserverGains(k1=0.095, k2=0.5, k3=4.0e-3, k4=3.4)
-LEMMA2_INNER_OBSERVER_GAINS = ObserverGains(k1=0.015, k2=0.5, k3=1.0e-4, k4=3.2)
 
 
 def _vec3(name, x):
@@ -201,8 +136,8 @@ class AttitudeController:
 
     Examples
     --------
-    >>> from rlv_igc.attitude_model import paper_inertia
-    >>> ctrl = AttitudeController(paper_inertia())
+    >>> from rlv_igc.vehicle import load_vehicle
+    >>> ctrl = AttitudeController(load_vehicle().inertia)
     >>> M = ctrl.step(0.0, np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3))
     >>> M
     array([0., 0., 0.])
@@ -338,21 +273,6 @@ class AttitudeController:
         return M
 
 
-#: Named gain sets for :func:`make_controller`.
-PRESETS = {
-    "paper": {},
-    "tuned": {
-        "gains": TUNED_GAINS,
-        "outer_observer_gains": TUNED_OUTER_OBSERVER_GAINS,
-        "inner_observer_gains": TUNED_INNER_OBSERVER_GAINS,
-    },
-    "lemma2": {
-        "gains": TUNED_GAINS,
-        "outer_observer_gains": LEMMA2_OUTER_OBSERVER_GAINS,
-        "inner_observer_gains": LEMMA2_INNER_OBSERVER_GAINS,
-    },
-}
-
 
 def make_controller(inertia, preset="paper", **overrides):
     """Build an :class:`AttitudeController` from a named gain set.
@@ -374,8 +294,8 @@ def make_controller(inertia, preset="paper", **overrides):
 
     Examples
     --------
-    >>> from rlv_igc.attitude_model import paper_inertia
-    >>> make_controller(paper_inertia(), "tuned").gains.K1o
+    >>> from rlv_igc.vehicle import load_vehicle
+    >>> make_controller(load_vehicle().inertia, "tuned").gains.K1o
     0.6
     """
     if preset not in PRESETS:

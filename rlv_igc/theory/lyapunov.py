@@ -33,9 +33,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import DimensionError, NonFiniteError
-from .sosm import pow_rows  # re-exported: the batched power term lives in sosm
-from .theory import (
+from rlv_igc.errors import DimensionError, NonFiniteError
+from rlv_igc.metrics import settling_time
+from rlv_igc.control.sosm import lemma2_rhs, pow_rows  # re-exported: the batched power term lives in sosm
+from rlv_igc.theory.lemmas import (
     check_theorem1,
     lemma1_time_bound,
     lemma2_decay,
@@ -58,7 +59,7 @@ __all__ = [
     "SimResult",
     "simulate_lemma2",
     "simulate_theorem1",
-    "settling_time",
+    "settling_times",
     "remark3_jump",
     "remark3_step_jumps",
     "theorem1_time_bound",
@@ -197,9 +198,7 @@ def lemma2_gradient(x1, x2, k1, k2, k3, k4):
 
 
 def _lemma2_f(x1, x2, k1, k2, k3, k4):
-    f1 = -k1 * pow_rows(x1, 0.5) - k2 * x1 + x2          # eq. (14)
-    f2 = -k3 * pow_rows(x1, 0.0) - k4 * x1
-    return f1, f2
+    return lemma2_rhs(x1, x2, k1, k2, k3, k4)            # eq. (14), one definition (rlv_igc.control.sosm)
 
 
 def lemma2_Vdot(x1, x2, k1, k2, k3, k4, Delta1=0.0, Delta2=0.0):
@@ -380,7 +379,7 @@ class SimResult:
     V : ndarray, shape (K+1, n)
         Lyapunov function along the trajectories.
     t_settle : ndarray, shape (n,)
-        First time after which ``V <= v_floor V0`` (``nan`` if never).
+        First time after which ``V <= v_floor V0`` (``inf`` if never).
     v_floor : float
     """
 
@@ -392,8 +391,12 @@ class SimResult:
     v_floor: float
 
 
-def settling_time(t, V, v_floor):
-    """First time after which ``V <= v_floor * V[0]`` for good, per column.
+def settling_times(t, V, v_floor):
+    """Settling time of each column of ``V`` into ``v_floor * V[0]``.
+
+    :func:`rlv_igc.metrics.settling_time` per trajectory, with the
+    relative band ``v_floor * V0`` (the one settling-time definition of
+    the package).
 
     Parameters
     ----------
@@ -402,29 +405,20 @@ def settling_time(t, V, v_floor):
     V : ndarray, shape (K+1, n)
         Lyapunov function along n trajectories.
     v_floor : float
-        Relative floor (the settling threshold is ``v_floor * V[0]``).
+        Relative floor, > 0.
 
     Returns
     -------
     t_settle : ndarray, shape (n,)
-        Settling times, s (``nan`` where V is still above the floor at the end).
+        Settling times, s (``inf`` where V is still above the floor at the end).
 
     Examples
     --------
-    >>> settling_time(np.arange(4.0), np.array([[1.0], [0.5], [0.0], [0.0]]), 1e-9)
+    >>> settling_times(np.arange(4.0), np.array([[1.0], [0.5], [0.0], [0.0]]), 1e-9)
     array([2.])
     """
     V = np.asarray(V, dtype=float)
-    thr = v_floor * V[0]
-    above = V > thr
-    out = np.full(V.shape[1], np.nan)
-    for j in range(V.shape[1]):
-        idx = np.flatnonzero(above[:, j])
-        if idx.size == 0:
-            out[j] = t[0]
-        elif idx[-1] + 1 < V.shape[0]:
-            out[j] = t[idx[-1] + 1]
-    return out
+    return np.array([settling_time(t, V[:, j], v_floor * V[0, j]) for j in range(V.shape[1])])
 
 
 def _lemma2_disturbance(kind, x1, x2, gains, delta1, delta2, t):
@@ -530,7 +524,7 @@ def simulate_lemma2(x1_0, x2_0, k1, k2, k3, k4, delta1=0.0, delta2=0.0,
         x1, x2 = _lemma2_step(x1, x2, h, *gains, D1, D2)
         X1[k + 1], X2[k + 1] = x1, x2
     V = lemma2_V(X1.reshape(-1, x1.shape[1]), X2.reshape(-1, x1.shape[1]), *gains).reshape(K + 1, -1)
-    return SimResult(t=t, x1=X1, x2=X2, V=V, t_settle=settling_time(t, V, v_floor), v_floor=v_floor)
+    return SimResult(t=t, x1=X1, x2=X2, V=V, t_settle=settling_times(t, V, v_floor), v_floor=v_floor)
 
 
 def _theorem1_radius(beta, h, k1, k2, p):
@@ -628,7 +622,7 @@ def simulate_theorem1(x1_0, x2_0, k1, k2, p, h=1e-3, t_final=10.0, v_floor=1e-14
         X1[k + 1], X2[k + 1] = x1, x2
     m = x1.shape[1]
     V = theorem1_V(X1.reshape(-1, m), X2.reshape(-1, m), k1, k2, p).reshape(K + 1, -1)
-    return SimResult(t=t, x1=X1, x2=X2, V=V, t_settle=settling_time(t, V, v_floor), v_floor=v_floor)
+    return SimResult(t=t, x1=X1, x2=X2, V=V, t_settle=settling_times(t, V, v_floor), v_floor=v_floor)
 
 
 # ----------------------------------------------------------------------------

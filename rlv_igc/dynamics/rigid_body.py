@@ -11,40 +11,11 @@ import math
 import casadi as ca
 import numpy as np
 
-from .backend import is_symbolic
-from .errors import DimensionError, NonFiniteError
+from rlv_igc import backend as bk
+from rlv_igc.backend import is_symbolic
+from rlv_igc.errors import DimensionError, NonFiniteError
 
-__all__ = ["inertia_matrix", "skew", "euler_rhs"]
-
-
-def inertia_matrix(Ixx, Iyy, Izz, Ixz=0.0, Ixy=0.0, Iyz=0.0):
-    """Inertia tensor of eq. (18), with the sign convention of products.
-
-    Parameters
-    ----------
-    Ixx, Iyy, Izz : float
-        Moments of inertia about the body axes, slug*ft^2 (positive).
-    Ixz, Ixy, Iyz : float, optional
-        Products of inertia, slug*ft^2, defined as e.g. Ixz = int(x z dm),
-        so they enter the tensor with a minus sign.
-
-    Returns
-    -------
-    I : ndarray, shape (3, 3)
-
-    Examples
-    --------
-    >>> inertia_matrix(434270.0, 961200.0, 1131541.0, 17880.0)[0, 2]
-    np.float64(-17880.0)
-    """
-    vals = np.array([Ixx, Iyy, Izz, Ixz, Ixy, Iyz], dtype=float)
-    if not np.all(np.isfinite(vals)):
-        raise NonFiniteError(f"inertia entries must be finite; found {vals}")
-    I = np.array([[Ixx, -Ixy, -Ixz], [-Ixy, Iyy, -Iyz], [-Ixz, -Iyz, Izz]], dtype=float)
-    eig = np.linalg.eigvalsh(I)
-    if eig.min() <= 0.0:
-        raise ValueError(f"inertia tensor must be positive definite; eigenvalues {eig}")
-    return I
+__all__ = ["skew", "euler_rhs", "euler_coefficients", "euler_rhs_expanded"]
 
 
 def skew(w):
@@ -89,6 +60,7 @@ def euler_rhs(omega, moment, inertia):
 
     Examples
     --------
+    >>> from rlv_igc.vehicle import inertia_matrix
     >>> I = inertia_matrix(1.0, 2.0, 3.0)
     >>> euler_rhs([0.0, 0.0, 0.0], [1.0, 2.0, 3.0], I)
     array([1., 1., 1.])
@@ -131,3 +103,68 @@ def _inverse(I):
             _INV_CACHE.clear()
         inv = _INV_CACHE[key] = np.linalg.inv(I)
     return inv
+
+
+def euler_coefficients(Ixx, Iyy, Izz, Ixz):
+    """Coefficients c1..c9 of Euler's equations with a product Ixz.
+
+    Stevens & Lewis, Aircraft Control and Simulation (2nd ed., 2003),
+    eq. (1.7-4) and Table 2.4-1, for a body symmetric about its x-z plane
+    (Ixy = Iyz = 0) with ``Gamma = Ixx Izz - Ixz^2``::
+
+        c1 = ((Iyy - Izz) Izz - Ixz^2) / Gamma   c2 = (Ixx - Iyy + Izz) Ixz / Gamma
+        c3 = Izz / Gamma                         c4 = Ixz / Gamma
+        c5 = (Izz - Ixx) / Iyy                   c6 = Ixz / Iyy
+        c7 = 1 / Iyy                             c8 = (Ixx (Ixx - Iyy) + Ixz^2) / Gamma
+        c9 = Ixx / Gamma
+
+    Returns
+    -------
+    tuple of 9 floats
+
+    Examples
+    --------
+    >>> c = euler_coefficients(1.0, 2.0, 3.0, 0.0)
+    >>> [round(ci, 4) for ci in c]
+    [-1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.5, -0.3333, 0.3333]
+    """
+    G = Ixx * Izz - Ixz**2
+    if not G > 0:
+        raise ValueError(f"Ixx Izz - Ixz^2 must be positive; found {G}")
+    return (((Iyy - Izz) * Izz - Ixz**2) / G, (Ixx - Iyy + Izz) * Ixz / G, Izz / G, Ixz / G,
+            (Izz - Ixx) / Iyy, Ixz / Iyy, 1.0 / Iyy, (Ixx * (Ixx - Iyy) + Ixz**2) / G, Ixx / G)
+
+
+def euler_rhs_expanded(omega, moment, Ixx, Iyy, Izz, Ixz):
+    """Body-rate derivatives, eqs. (7)-(9) in scalar form (corrected).
+
+    ``p_dot = (c1 r + c2 p) q + c3 Mx + c4 Mz``,
+    ``q_dot = c5 p r - c6 (p^2 - r^2) + c7 My``,
+    ``r_dot = (c8 p - c2 r) q + c4 Mx + c9 Mz``
+    with the coefficients of :func:`euler_coefficients`. Equal to the matrix
+    form :func:`euler_rhs` (a test checks it). The
+    printed (7) has an extra ``- Ixz^2`` in the pq coefficient and the
+    printed (9) has ``Izz^2`` for ``Ixz^2`` in its pq coefficient; see
+    ``book/errata.md``.
+
+    Parameters
+    ----------
+    omega : array_like, shape (3,)
+        [p, q, r], rad/s.
+    moment : array_like, shape (3,)
+        [Mx, My, Mz], ft*lbf.
+    Ixx, Iyy, Izz, Ixz : float
+        slug*ft^2 (Ixz = int(x z dm)).
+
+    Examples
+    --------
+    >>> np.round(euler_rhs_expanded([0.1, 0.2, 0.3], [0.0, 0.0, 0.0], 1.0, 2.0, 3.0, 0.0), 4)
+    array([-0.06  ,  0.03  , -0.0067])
+    """
+    p, q, r = omega[0], omega[1], omega[2]
+    Mx, My, Mz = moment[0], moment[1], moment[2]
+    c1, c2, c3, c4, c5, c6, c7, c8, c9 = euler_coefficients(Ixx, Iyy, Izz, Ixz)
+    p_dot = (c1 * r + c2 * p) * q + c3 * Mx + c4 * Mz        # eq. (7), corrected
+    q_dot = c5 * p * r - c6 * (p**2 - r**2) + c7 * My        # eq. (8)
+    r_dot = (c8 * p - c2 * r) * q + c4 * Mx + c9 * Mz        # eq. (9), corrected
+    return bk.vertcat(p_dot, q_dot, r_dot)

@@ -9,8 +9,8 @@ number without a source.
 
 A user with their own aero deck points ``[aero] model = "table"`` and
 ``table = "path/to/deck.json"`` at a gridded table (see
-:func:`rlv_igc.aero.load_aero_table`), and likewise ``[moments] model =
-"table"`` for the moment tables (:class:`rlv_igc.moments.TableMomentModel`;
+:func:`rlv_igc.vehicle.aero.load_aero_table`), and likewise ``[moments] model =
+"table"`` for the moment tables (:class:`rlv_igc.vehicle.moments.TableMomentModel`;
 the scalar moment entries other than the damping derivatives are then
 still required but unused).
 
@@ -30,15 +30,16 @@ from pathlib import Path
 
 import numpy as np
 
-from .aero import BettsAero, TableAero, load_aero_table
-from .atmosphere import ExponentialAtmosphere
-from .errors import DataFileError
-from .moments import SURFACES, MomentModel, TableMomentModel
-from .rigid_body import inertia_matrix
+from rlv_igc.vehicle.aero import BettsAero, TableAero, load_aero_table
+from rlv_igc.vehicle.atmosphere import ExponentialAtmosphere
+from rlv_igc.vehicle.data_dir import DATA_DIR
+from rlv_igc.errors import DataFileError
+from rlv_igc.vehicle.moments import SURFACES, MomentModel, TableMomentModel
+from rlv_igc.vehicle.inertia import inertia_matrix
 
 __all__ = ["Vehicle", "HeatingModel", "load_vehicle", "DEFAULT_VEHICLE_PATH", "EXPECTED_UNITS"]
 
-DEFAULT_VEHICLE_PATH = Path(__file__).parent / "data" / "vehicle.toml"
+DEFAULT_VEHICLE_PATH = DATA_DIR / "vehicle.toml"
 
 # Field of the data file -> the unit the package uses inside.
 EXPECTED_UNITS = {

@@ -9,7 +9,7 @@ convention (sigma positive right wing down, as eq. (6) and
 :func:`rlv_igc.dynamics.attitude_kinematics`; errata F5, F8): rows 1-2
 as printed, row 3 the exact ``[cos a/cos b, 0, sin a/cos b]``. The
 printed (19) is kept as :func:`R_matrix_printed`. The rigid-body part is
-:func:`rlv_igc.rigid_body.euler_rhs`; this module only adds the
+:func:`rlv_igc.dynamics.rigid_body.euler_rhs`; this module only adds the
 kinematics (19), the paper's test disturbance and inertia error (Sect. 4),
 and the lumped disturbance ``dF2`` of eq. (21) that an inertia error
 produces.
@@ -23,20 +23,17 @@ invertible for ``|beta| < 90 deg`` but its entries grow like
 ``beta = +-90 deg``. :func:`check_beta` guards against that.
 """
 
-import functools
 import math
 
 import numpy as np
 
-from . import backend as bk
-from .errors import DimensionError, NonFiniteError, SingularityError
-from .rigid_body import euler_rhs
-from .scenario import DISTURBANCE_AMPLITUDE, DISTURBANCE_HALF_PERIODS
+from rlv_igc import backend as bk
+from rlv_igc.errors import DimensionError, NonFiniteError, SingularityError
+from rlv_igc.dynamics.rigid_body import euler_rhs
+from rlv_igc.paper import DISTURBANCE_AMPLITUDE, DISTURBANCE_HALF_PERIODS
 
 __all__ = [
     "COS_BETA_MIN",
-    "paper_inertia",
-    "perturbed_inertia",
     "R_matrix",
     "R_matrix_printed",
     "R_det",
@@ -51,60 +48,8 @@ __all__ = [
 #: reentry flight keeps beta near 0 deg).
 COS_BETA_MIN = math.cos(math.radians(85.0))
 
-_DD_AMPLITUDE = DISTURBANCE_AMPLITUDE  # ft*lbf, Sect. 4 (see rlv_igc.scenario)
+_DD_AMPLITUDE = DISTURBANCE_AMPLITUDE  # ft*lbf, Sect. 4 (see rlv_igc.paper)
 _DD_T1, _DD_T2 = DISTURBANCE_HALF_PERIODS  # s, Sect. 4
-
-
-@functools.lru_cache(maxsize=1)
-def _vehicle_inertia():
-    from .vehicle import load_vehicle
-    return load_vehicle().inertia
-
-
-def paper_inertia():
-    """Nominal inertia tensor of the paper's vehicle, slug*ft^2 (Sect. 4).
-
-    Read from the vehicle data file (:func:`rlv_igc.vehicle.load_vehicle`):
-    Ixx = 434,270, Iyy = 961,200, Izz = 1,131,541, Ixz = 17,880,
-    Ixy = Iyz = 0.
-
-    Returns
-    -------
-    I : ndarray, shape (3, 3)
-
-    Examples
-    --------
-    >>> paper_inertia()[0, [0, 2]]
-    array([434270., -17880.])
-    """
-    return np.array(_vehicle_inertia(), dtype=float)
-
-
-def perturbed_inertia(inertia, fraction):
-    """Truth inertia ``(1 + fraction) I`` for the paper's error ``dI = 30% I``.
-
-    Parameters
-    ----------
-    inertia : array_like, shape (3, 3)
-        Nominal tensor, slug*ft^2 (what the controller uses).
-    fraction : float
-        Relative error, ``-1 < fraction``; Sect. 4 uses +-0.3.
-
-    Returns
-    -------
-    I_true : ndarray, shape (3, 3)
-
-    Examples
-    --------
-    >>> perturbed_inertia(np.eye(3), -0.3)[0, 0]
-    np.float64(0.7)
-    """
-    I = np.asarray(inertia, dtype=float)
-    if I.shape != (3, 3):
-        raise DimensionError(f"inertia must have shape (3, 3); found {I.shape}")
-    if not (math.isfinite(fraction) and fraction > -1.0):
-        raise ValueError(f"fraction must be finite and > -1; found {fraction}")
-    return (1.0 + fraction) * I
 
 
 def _rows_to_matrix(rows, symbolic):

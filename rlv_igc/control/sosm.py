@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from .errors import DimensionError, NonFiniteError
+from rlv_igc.errors import DimensionError, NonFiniteError
 
 __all__ = ["pow_vec", "pow_rows", "lemma2_rhs", "theorem1_rhs"]
 
@@ -93,7 +93,7 @@ def pow_vec(x, a):
 def pow_rows(x, a):
     """Row-wise :func:`pow_vec`: ``||x_i||^(a-1) x_i`` for each row, 0 at 0.
 
-    The batched form used by :mod:`rlv_igc.lyapunov` (same convention and
+    The batched form used by :mod:`rlv_igc.theory.lyapunov` (same convention and
     the same overflow-safe factor :func:`_power_factor`; the tests check
     that the two agree to rounding).
 
@@ -139,8 +139,9 @@ def lemma2_rhs(x1, x2, k1, k2, k3, k4, delta1=0.0, delta2=0.0):
 
     Parameters
     ----------
-    x1, x2 : array_like, shape (m,)
-        States (``e1``, ``e2`` of eq. (27)).
+    x1, x2 : array_like, shape (m,) or (n, m)
+        States (``e1``, ``e2`` of eq. (27)); a 2-D input is a batch of n
+        states (rows), as the Lyapunov checks of :mod:`rlv_igc.theory` use.
     k1, k2, k3, k4 : float
         Observer gains of Lemma 2 (positive).
     delta1, delta2 : float or array_like, optional
@@ -148,7 +149,7 @@ def lemma2_rhs(x1, x2, k1, k2, k3, k4, delta1=0.0, delta2=0.0):
 
     Returns
     -------
-    x1_dot, x2_dot : ndarray, shape (m,)
+    x1_dot, x2_dot : ndarray, shape of ``x1``
 
     Examples
     --------
@@ -157,8 +158,9 @@ def lemma2_rhs(x1, x2, k1, k2, k3, k4, delta1=0.0, delta2=0.0):
     """
     x1 = np.asarray(x1, dtype=float)
     x2 = np.asarray(x2, dtype=float)
-    x1_dot = -k1 * pow_vec(x1, 0.5) - k2 * x1 + x2 + delta1
-    x2_dot = -k3 * pow_vec(x1, 0.0) - k4 * x1 + delta2
+    power = pow_rows if x1.ndim == 2 else pow_vec
+    x1_dot = -k1 * power(x1, 0.5) - k2 * x1 + x2 + delta1          # eq. (14)
+    x2_dot = -k3 * power(x1, 0.0) - k4 * x1 + delta2
     return x1_dot, x2_dot
 
 

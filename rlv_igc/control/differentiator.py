@@ -35,7 +35,7 @@ output-feedback control", Int. J. Control 76(9/10), 924-941, 2003.
 
 import numpy as np
 
-from .errors import DimensionError, NonFiniteError
+from rlv_igc.errors import DimensionError, NonFiniteError
 
 __all__ = ["LEVANT_LAMBDAS", "LevantDifferentiator"]
 

@@ -9,7 +9,7 @@ The optimal control problem of Sect. 3.1, built from a
 * virtual control ``u = [alpha_dot, sigma_dot]`` (rad/s), bounded, so that
   the guidance commands alpha(t), sigma(t) are continuous (Sect. 3.1);
 * path constraints: heat rate, dynamic pressure and normal load of
-  :mod:`rlv_igc.constraints` with the vehicle's limits;
+  :mod:`rlv_igc.vehicle.constraints` with the vehicle's limits;
 * initial state from Sect. 4 and a TAEM interface ``h_f, V_f, gamma_f``
   (Sect. 4, Case 1 and Case 2), both entering the NLP as *parameters*
   ``p = [t0, x0 (8), h_f, V_f, gamma_f]``, so one NLP serves every
@@ -42,24 +42,23 @@ import time
 
 import numpy as np
 
-from . import backend as bk
-from . import gpm
-from .constraints import dynamic_pressure, heat_rate, normal_load, path_constraints
-from .dynamics import open_loop_glide, translational_rhs
-from .errors import ConvergenceError, DimensionError, InfeasibleError, NonFiniteError
-from .scenario import INITIAL_STATE, TAEM_ORIGINAL, TAEM_RETARGET
+from rlv_igc import backend as bk
+from rlv_igc import gpm
+from rlv_igc.vehicle.constraints import dynamic_pressure, heat_rate, normal_load, path_constraints
+from rlv_igc.dynamics.translational import open_loop_glide, translational_rhs
+from rlv_igc.dynamics.states import GUIDANCE_CONTROL_NAMES, GUIDANCE_STATE_NAMES
+from rlv_igc.errors import ConvergenceError, DimensionError, InfeasibleError, NonFiniteError
+from rlv_igc.paper import INITIAL_STATE, TAEM_ORIGINAL, TAEM_RETARGET
 
 __all__ = [
-    "STATE_NAMES", "CONTROL_NAMES", "COSTS", "TAEM_INTERFACES", "ALPHA_DOT_MAX",
+    "COSTS", "TAEM_INTERFACES", "ALPHA_DOT_MAX",
     "SIGMA_DOT_MAX", "SIGMA_MAX", "CONTROL_WEIGHT", "OFFLINE_MESH", "ONLINE_MESH", "PATH_TOL",
     "entry_alpha_range", "augmented_initial_state", "taem_interface", "parameter_vector", "reentry_ocp",
-    "initial_guess", "solve_offline", "OnlineGuidance", "betts_ocp", "dense_trajectory",
+    "initial_guess",
 ]
 
 _D = np.pi / 180.0
 
-STATE_NAMES = ("h", "lon", "lat", "V", "gamma", "chi", "alpha", "sigma")
-CONTROL_NAMES = ("alpha_dot", "sigma_dot")
 
 #: Selectable costs (keyword ``cost``):
 #: ``min_final_latitude`` J = lat(tf) (the paper, Sect. 2);
@@ -347,7 +346,7 @@ def reentry_ocp(vehicle, *, cost="min_final_latitude", control_weight=CONTROL_WE
         t0_bounds=(-_TF_MAX, _TF_MAX), tf_bounds=(-_TF_MAX, 2 * _TF_MAX),
         events=events, event_bounds=(np.zeros(12), np.zeros(12)), event_scale=ev_scale,
         mayer=mayer, lagrange=lagrange, x_scale=_X_SCALE, u_scale=u_max, t_scale=_T_SCALE,
-        cost_scale=cost_scale, x_names=STATE_NAMES, u_names=CONTROL_NAMES,
+        cost_scale=cost_scale, x_names=GUIDANCE_STATE_NAMES, u_names=GUIDANCE_CONTROL_NAMES,
         name=f"reentry-{cost}", **kw)
 
 
@@ -409,328 +408,3 @@ def initial_guess(vehicle, x0, taem, *, t0=0.0, alpha=None, sigma=None, n=201):
     x[6] = x0[6] + blend * (alpha - x0[6])
     x[7] = x0[7] + blend * (sigma - x0[7])
     return gpm.Guess(t, x, np.zeros((2, t.size)))
-
-
-def solve_offline(vehicle, taem="original", *, x0=None, t0=0.0, cost="min_final_latitude",
-                  mesh=None, tol=1e-5, path_tol=PATH_TOL, max_mesh_iterations=8, options=None,
-                  guess=None, graph="MX", raise_on_failure=False, **ocp_kwargs):
-    """Step 1 of Sect. 3.1: the off-line optimal trajectory by adaptive GPM.
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-    taem : str or dict or array_like, optional
-        TAEM interface; default the original one of Sect. 4, Case 1.
-    x0 : array_like, shape (8,), optional
-        Augmented initial state; default :func:`augmented_initial_state`.
-    t0 : float, optional
-        Initial time, s.
-    cost : str, optional
-        One of :data:`COSTS`.
-    mesh : gpm.Mesh, optional
-        Initial mesh; default ``Mesh.uniform(*OFFLINE_MESH)``.
-    tol : float, optional
-        Mesh tolerance of the hp refinement.
-    path_tol : float or None, optional
-        Tolerance of the refinement on the path-constraint excess between
-        the collocation points, relative to each limit (default
-        :data:`PATH_TOL`; None: constraints at the LG points only).
-    max_mesh_iterations : int, optional
-    options : dict, optional
-        casadi nlpsol options.
-    guess : gpm.Guess or gpm.Solution, optional
-        Default :func:`initial_guess`.
-    graph : {"MX", "SX"}, optional
-        casadi graph of the mesh-iteration NLPs (see
-        :class:`rlv_igc.gpm.GaussPseudospectral`). Default "MX": each mesh
-        iteration is solved once, so the ~5x faster NLP build outweighs the
-        slower iterations (whole Step-1 solve, median of 2 on the 2-core CI
-        machine at load 3: 3.0 / 3.4 s against 3.9 / 4.3 s with "SX" for the
-        original / retarget TAEM; same optimum to 1e-12).
-    raise_on_failure : bool, optional
-        Raise ``ConvergenceError`` instead of returning a failed solution.
-    **ocp_kwargs
-        Passed to :func:`reentry_ocp`.
-
-    Returns
-    -------
-    gpm.Solution
-        With ``mesh_history``; ``solve_time_s`` (total wall time incl.
-        NLP builds) is added to ``stats``.
-
-    Examples
-    --------
-    See ``tests/test_guidance.py`` (a full solve takes seconds).
-    """
-    x0 = augmented_initial_state(vehicle=vehicle) if x0 is None else np.asarray(x0, dtype=float)
-    p = parameter_vector(t0, x0, taem)
-    ocp = reentry_ocp(vehicle, cost=cost, **ocp_kwargs)
-    guess = initial_guess(vehicle, x0, taem, t0=t0) if guess is None else guess
-    mesh = gpm.Mesh.uniform(*OFFLINE_MESH) if mesh is None else mesh
-    start = time.perf_counter()
-    sol = gpm.solve(ocp, mesh=mesh, guess=guess, p=p, tol=tol, path_tol=path_tol,
-                    max_mesh_iterations=max_mesh_iterations, options=options, graph=graph)
-    sol.stats["solve_time_s"] = time.perf_counter() - start
-    sol.stats["total_iterations"] = int(sum(h["iterations"] for h in sol.mesh_history))
-    if raise_on_failure and not sol.success:
-        raise ConvergenceError(f"offline reentry solve failed: {sol.status}: {sol.message}")
-    return sol
-
-
-class OnlineGuidance:
-    """Build-once, re-solve-fast reentry NLP for Steps 2-3 of Sect. 3.1.
-
-    The NLP of :func:`reentry_ocp` on one fixed mesh is built once; the
-    current time and augmented state and the TAEM interface are its
-    parameters ``p`` (:func:`parameter_vector`). Each :meth:`resolve`
-    starts from the previous solution interpolated onto the new window
-    ``[t_now, tf_prev]`` (the remaining part of the old trajectory).
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-    reference : gpm.Solution
-        The off-line (Step 1) solution; the first re-solve starts from it.
-    taem : str or dict or array_like, optional
-        Current TAEM interface.
-    mesh : gpm.Mesh, optional
-        Online mesh; default ``Mesh.uniform(*ONLINE_MESH)``.
-    cost : str, optional
-    options, warm_options : dict, optional
-        casadi nlpsol options of the cold and the multiplier warm-start
-        IPOPT instances (see :class:`rlv_igc.gpm.GaussPseudospectral`).
-    warm_start_multipliers : bool, optional
-        Reuse the previous multipliers when the previous solution comes
-        from this NLP and the TAEM target is unchanged (default True).
-    prime : bool, optional
-        Solve once from ``reference`` at its own initial point while
-        constructing, so that both IPOPT instances (cold and multiplier
-        warm start) exist before the first timed re-solve and :attr:`last`
-        is a solution of this NLP (default True).
-    **ocp_kwargs
-        Passed to :func:`reentry_ocp`.
-
-    Attributes
-    ----------
-    transcription : gpm.GaussPseudospectral
-    last : gpm.Solution
-        The latest successful solution (initially ``reference``).
-    history : list of dict
-        Per re-solve: ``t, status, iterations, wall_time, tf, retarget``.
-
-    Examples
-    --------
-    See ``tests/test_guidance.py`` and ``benchmarks/bench_guidance.py``.
-    """
-
-    def __init__(self, vehicle, reference, *, taem="original", mesh=None,
-                 cost="min_final_latitude", options=None, warm_options=None,
-                 warm_start_multipliers=True, prime=True, **ocp_kwargs):
-        self.vehicle = vehicle
-        self.taem = taem_interface(taem)
-        self.mesh = gpm.Mesh.uniform(*ONLINE_MESH) if mesh is None else mesh
-        ocp = (reference.problem if (not ocp_kwargs and cost == _cost_of(reference))
-               else reentry_ocp(vehicle, cost=cost, **ocp_kwargs))
-        self.problem = ocp
-        self.transcription = gpm.GaussPseudospectral(ocp, self.mesh, options=options,
-                                                     warm_options=warm_options)
-        self.warm_start_multipliers = bool(warm_start_multipliers)
-        self.last = reference
-        self.history = []
-        if prime:
-            p = parameter_vector(reference.t0, reference.x0, self.taem)
-            sol = self.transcription.solve(p=p, guess=reference)
-            if sol.success:
-                self.last = sol
-                if self.warm_start_multipliers:
-                    sol2 = self.transcription.solve(p=p, guess=sol, warm_start_multipliers=True)
-                    if sol2.success:
-                        self.last = sol2
-
-    def resolve(self, t_now, x_now, *, taem=None, guess=None):
-        """Re-solve from the current time and augmented state.
-
-        Parameters
-        ----------
-        t_now : float
-            Current time, s.
-        x_now : array_like, shape (8,)
-            Current augmented state ``[h, lon, lat, V, gamma, chi, alpha, sigma]``.
-        taem : str or dict or array_like, optional
-            A new TAEM interface (retarget, Remark 2); default the current.
-        guess : gpm.Guess or gpm.Solution, optional
-            Default: the latest solution shifted to ``[t_now, tf_prev]``.
-
-        Returns
-        -------
-        gpm.Solution
-            A failed solve is returned with ``success=False`` and does not
-            replace :attr:`last`.
-        """
-        retarget = False
-        if taem is not None:
-            new = taem_interface(taem)
-            retarget = not np.array_equal(new, self.taem)
-            self.taem = new
-        p = parameter_vector(t_now, x_now, self.taem)
-        prev = self.last
-        if guess is None:
-            tf = max(prev.tf, float(t_now) + 1.0)
-            guess = gpm.Guess.from_solution(prev, t0=float(t_now), tf=tf)
-        warm = self.warm_start_multipliers and not retarget
-        start = time.perf_counter()
-        sol = self.transcription.solve(p=p, guess=guess, warm_start_multipliers=warm)
-        sol.stats["resolve_wall_time"] = time.perf_counter() - start
-        self.history.append({"t": float(t_now), "status": sol.status,
-                             "iterations": sol.stats["iterations"],
-                             "wall_time": sol.stats["wall_time"], "tf": sol.tf,
-                             "retarget": retarget,
-                             "multiplier_warm_start": sol.stats["multiplier_warm_start"]})
-        if sol.success:
-            self.last = sol
-        return sol
-
-
-    def commands(self, t):
-        """Guidance commands ``alpha_des(t), sigma_des(t)`` of the latest plan, rad.
-
-        They are the augmented states 7-8 of :attr:`last`, i.e. the
-        integral of the optimal virtual control ``u*`` (Sect. 3.1, used by
-        eq. (13)); times outside the plan are clipped to its window.
-
-        Returns
-        -------
-        alpha_des, sigma_des : ndarray, shape (k,)
-        """
-        s = self.last
-        tt = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), s.t0, s.tf)
-        x, _ = s.interpolate(tt)
-        return x[6], x[7]
-
-
-def _cost_of(solution):
-    name = solution.problem.name
-    return name.split("reentry-", 1)[1] if name.startswith("reentry-") else None
-
-
-def dense_trajectory(solution, dt=1.0):
-    """States and controls on a uniform grid by the solution's interpolation.
-
-    Parameters
-    ----------
-    solution : gpm.Solution
-    dt : float, optional
-        Largest sample spacing, s (default 1 s; the grid includes tf).
-
-    Returns
-    -------
-    t : ndarray, shape (n,)
-    x : ndarray, shape (n, 8)
-    u : ndarray, shape (n, 2)
-
-    Examples
-    --------
-    >>> from rlv_igc import gpm
-    >>> ocp = gpm.OptimalControlProblem(
-    ...     1, 1, lambda x, u, t, p: u, x0_bounds=(1.0, 1.0), tf_bounds=(2.0, 2.0),
-    ...     lagrange=lambda x, u, t, p: (x**2 + u**2) / 2)
-    >>> t, x, u = dense_trajectory(gpm.solve(ocp, mesh=gpm.Mesh.uniform(1, 8)), dt=0.5)
-    >>> t.tolist(), x.shape, u.shape
-    ([0.0, 0.5, 1.0, 1.5, 2.0], (5, 1), (5, 1))
-    """
-    if not dt > 0.0:
-        raise ValueError(f"dt must be positive; found {dt}")
-    n = int(np.ceil((solution.tf - solution.t0) / dt - 1e-9)) + 1
-    t = np.linspace(solution.t0, solution.tf, max(n, 2))
-    x, u = solution.interpolate(t)
-    return t, x.T, u.T
-
-
-def betts_ocp(vehicle, *, heat_rate_max=None):
-    """Betts' maximum-crossrange shuttle reentry (Betts 2010, sect. 6.1).
-
-    Controls are the attitude angles themselves, ``u = [alpha, sigma]``
-    (rad), state ``[h, lon, lat, V, gamma, chi]``; the dynamics are eqs.
-    (1)-(6) of :func:`rlv_igc.dynamics.translational_rhs` (pass a vehicle
-    with ``Omega = 0`` for Betts' non-rotating Earth). Initial state
-    ``h = 260000 ft, lon = lat = 0, V = 25600 ft/s, gamma = -1 deg,
-    chi = 90 deg``; final ``h = 80000 ft, V = 2500 ft/s, gamma = -5 deg``;
-    ``-90 <= alpha <= 90 deg``, ``-89 <= sigma <= 1 deg``; maximise
-    ``lat(tf)``.
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-    heat_rate_max : float, optional
-        Heat-rate limit, Btu/ft^2/s (Betts' constrained case: 70).
-
-    Returns
-    -------
-    gpm.OptimalControlProblem
-
-    Notes
-    -----
-    Published optimum (Betts 2010, p. 252; dymos ``test_reentry.py``):
-    ``tf = 2008.59 s``, ``lat(tf) = 34.1412 deg`` without the heat-rate
-    limit and ``2198.67 s``, ``30.6255 deg`` with ``q <= 70``.
-
-    Examples
-    --------
-    >>> from rlv_igc.vehicle import load_vehicle
-    >>> betts_ocp(load_vehicle().replace(Omega=0.0)).n_x
-    6
-    """
-    x0 = np.array([260000.0, 0.0, 0.0, 25600.0, -1.0 * _D, 90.0 * _D])  # Betts p. 248
-    xf_lb = np.array([80000.0, -np.inf, -np.inf, 2500.0, -5.0 * _D, -np.inf])
-    xf_ub = np.array([80000.0, np.inf, np.inf, 2500.0, -5.0 * _D, np.inf])
-    x_lb = np.array([0.0, -np.pi, -89.0 * _D, 1.0, -89.0 * _D, -np.pi])
-    x_ub = np.array([300000.0, np.pi, 89.0 * _D, 30000.0, 89.0 * _D, np.pi])
-    kw = {}
-    if heat_rate_max is not None:
-        kw = {"path": lambda x, u, t, p: heat_rate(x[0], x[3], u[0], vehicle),
-              "path_bounds": (-np.inf, heat_rate_max), "path_scale": heat_rate_max}
-    return gpm.OptimalControlProblem(
-        6, 2, lambda x, u, t, p: translational_rhs(x, u[0], u[1], vehicle),
-        x_bounds=(x_lb, x_ub), u_bounds=([-90.0 * _D, -89.0 * _D], [90.0 * _D, 1.0 * _D]),
-        x0_bounds=(x0, x0), xf_bounds=(xf_lb, xf_ub), tf_bounds=(100.0, _TF_MAX),
-        mayer=lambda x0_, t0, xf, tf, p: -xf[2], x_scale=_X_SCALE[:6], u_scale=[1.0, 1.0],
-        t_scale=_T_SCALE, cost_scale=0.1, x_names=STATE_NAMES[:6], u_names=("alpha", "sigma"),
-        name="betts-shuttle-reentry", **kw)
-
-
-# --- command line: python -m rlv_igc trajectory ------------------------------
-
-def _cli_arguments(p):
-    p.add_argument("--taem", choices=sorted(TAEM_INTERFACES), default="original",
-                   help="TAEM interface of Sect. 4: original (80 kft, 2500 ft/s, -5 deg) or "
-                        "retarget (80 kft, 2000 ft/s, -6 deg)")
-    p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
-    p.add_argument("--cost", choices=COSTS, default="min_final_latitude",
-                   help="cost functional (default: the paper's minimum final latitude)")
-    p.add_argument("--vehicle", metavar="TOML", default=None,
-                   help="vehicle data file (default: the shipped surrogate)")
-    p.add_argument("--tol", type=float, default=1e-5, help="mesh tolerance of the hp refinement (1e-5)")
-
-
-def _cli_run(args):
-    import matplotlib
-    matplotlib.use("Agg")
-
-    from .feasibility import check_feasibility
-    from .figures.guidance import write_trajectory
-    from .vehicle import load_vehicle
-
-    vehicle = load_vehicle(args.vehicle)
-    sol = solve_offline(vehicle, args.taem, cost=args.cost, tol=args.tol)
-    extra = {}
-    if sol.success:
-        extra["feasibility"] = check_feasibility(sol, vehicle, taem_interface(args.taem)).summary()
-    paths = write_trajectory(args.out, sol, vehicle, args.taem, args.cost, extra=extra)
-    for name, path in paths.items():
-        print(f"{name}: {path}")
-    print(f"status {sol.status}, tf {sol.tf:.2f} s, final latitude {np.rad2deg(sol.xf[2]):.4f} deg, "
-          f"{sol.stats['total_iterations']} IPOPT iterations, {sol.stats['solve_time_s']:.2f} s")
-    if not sol.success:
-        print(f"error: the solve did not converge: {sol.message}")
-        return 1
-    return 0

@@ -12,7 +12,7 @@ Works on numpy values and on casadi symbols.
 
 from dataclasses import dataclass
 
-from . import backend as bk
+from rlv_igc import backend as bk
 
 __all__ = ["ExponentialAtmosphere"]
 

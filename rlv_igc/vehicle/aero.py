@@ -27,14 +27,15 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .backend import is_symbolic
-from .errors import DataFileError, DimensionError, NonFiniteError
+from rlv_igc.backend import is_symbolic
+from rlv_igc.vehicle.data_dir import DATA_DIR
+from rlv_igc.errors import DataFileError, DimensionError, NonFiniteError
 
 __all__ = ["BettsAero", "TableAero", "load_aero_table", "DEFAULT_TABLE_PATH", "FULL_TABLE_PATH"]
 
-DEFAULT_TABLE_PATH = Path(__file__).parent / "data" / "aero_table_betts.json"
+DEFAULT_TABLE_PATH = DATA_DIR / "aero_table_betts.json"
 # CL, CD and the moment tables of the surrogate vehicle (for TableMomentModel)
-FULL_TABLE_PATH = Path(__file__).parent / "data" / "aero_table_full.json"
+FULL_TABLE_PATH = DATA_DIR / "aero_table_full.json"
 
 _RAD2DEG = 180.0 / np.pi
 

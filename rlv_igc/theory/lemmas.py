@@ -47,9 +47,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import attitude_model as _am
-from .errors import NonFiniteError
-from .scenario import DISTURBANCE_AMPLITUDE, DISTURBANCE_HALF_PERIODS
+from rlv_igc.errors import NonFiniteError
+from rlv_igc.paper import DISTURBANCE_AMPLITUDE, DISTURBANCE_HALF_PERIODS
 
 __all__ = [
     "lemma1_time_bound",
@@ -619,7 +618,7 @@ def paper_dD_rate_max():
     return A * (math.pi / T1 + math.pi / T2)
 
 
-def paper_observer_delta2(inertia_error=0.3, jerk_max=0.0):
+def paper_observer_delta2(inertia, inertia_error=0.3, jerk_max=0.0):
     """Bound delta2 of Assumption 1 for the inner observer (24), rad/s^3.
 
     The inner observer's error system (27) is Lemma 2's (14) with
@@ -633,6 +632,9 @@ def paper_observer_delta2(inertia_error=0.3, jerk_max=0.0):
 
     Parameters
     ----------
+    inertia : array_like, shape (3, 3)
+        Nominal inertia I of the controller, slug*ft^2 (e.g.
+        ``load_vehicle().inertia``, the paper's Sect. 4 tensor).
     inertia_error : float, optional
         Relative inertia error f (plant = (1 + f) x model), ``f > -1``.
     jerk_max : float, optional
@@ -647,7 +649,8 @@ def paper_observer_delta2(inertia_error=0.3, jerk_max=0.0):
 
     Examples
     --------
-    >>> d = paper_observer_delta2(0.0)
+    >>> from rlv_igc.vehicle import load_vehicle
+    >>> d = paper_observer_delta2(load_vehicle().inertia, 0.0)
     >>> f"{d['delta2']:.4e}"
     '1.0261e-05'
     """
@@ -655,7 +658,9 @@ def paper_observer_delta2(inertia_error=0.3, jerk_max=0.0):
     if not (math.isfinite(f) and f > -1.0):
         raise ValueError(f"inertia_error must be finite and > -1; found {inertia_error}")
     jerk_max = _nonnegative("jerk_max", jerk_max)
-    I = _am.paper_inertia()
+    I = np.asarray(inertia, dtype=float)
+    if I.shape != (3, 3) or not np.all(np.isfinite(I)):
+        raise ValueError(f"inertia must be a finite (3, 3) array; found {I.tolist()}")
     pure = float(np.linalg.norm(np.linalg.solve(I, np.ones(3)))) * paper_dD_rate_max()
     dD_part = pure / (1.0 + f)
     inertia_part = abs(f) / (1.0 + f) * jerk_max

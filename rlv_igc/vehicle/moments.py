@@ -18,8 +18,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from . import backend as bk
-from .errors import DimensionError
+from rlv_igc import backend as bk
+from rlv_igc.errors import DimensionError
 
 __all__ = ["MomentModel", "TableMomentModel", "SURFACES", "N_SURFACES"]
 
@@ -164,7 +164,7 @@ def _allocation_terms(model, qbar, S, alpha, beta, omega, V, mach):
 class TableMomentModel:
     """Moment model (30) from gridded tables against (alpha, Mach).
 
-    The table (a :class:`rlv_igc.aero.TableAero`) must hold ``Cl_beta``,
+    The table (a :class:`rlv_igc.vehicle.aero.TableAero`) must hold ``Cl_beta``,
     ``Cm_base``, ``Cn_beta`` and the 24 control derivatives named
     ``"<Cl|Cm|Cn>_<surface>"`` (e.g. ``"Cm_REI"``), per rad; the
     rate-damping derivatives are constants, as in :class:`MomentModel`.
@@ -172,7 +172,7 @@ class TableMomentModel:
 
     Examples
     --------
-    >>> from rlv_igc.aero import load_aero_table, FULL_TABLE_PATH
+    >>> from rlv_igc.vehicle import load_aero_table, FULL_TABLE_PATH
     >>> from rlv_igc.vehicle import load_vehicle
     >>> lin = load_vehicle().moments
     >>> tab = TableMomentModel(load_aero_table(FULL_TABLE_PATH), lin.Cl_p, lin.Cl_r, lin.Cm_q, lin.Cn_p, lin.Cn_r, lin.b, lin.c)
@@ -193,7 +193,7 @@ class TableMomentModel:
         need = ["Cl_beta", "Cm_base", "Cn_beta"] + [f"{a}_{s}" for a in ("Cl", "Cm", "Cn") for s in SURFACES]
         missing = [n for n in need if n not in self.table.tables]
         if missing:
-            from .errors import DataFileError
+            from rlv_igc.errors import DataFileError
             raise DataFileError(f"moment table lacks the tables {missing}")
 
     def _need_mach(self, mach):

@@ -1,4 +1,4 @@
-"""The paper's simulation scenario, Sect. 4: numbers in one place.
+"""Every number taken from the paper: the Sect. 4 inputs and the reported results.
 
 Units are the package's: ft, ft/s, rad, s. Each constant cites the paper.
 
@@ -26,6 +26,7 @@ __all__ = [
     "INITIAL_STATE", "TAEM_ORIGINAL", "TAEM_RETARGET", "STOP_TOLERANCE", "T_SAMPLE",
     "CONTROLLER_GAINS", "OBSERVER_GAINS", "DELTA_LIMIT", "DISTURBANCE_AMPLITUDE", "DISTURBANCE_HALF_PERIODS",
     "INERTIA_UNCERTAINTY", "W_DELTA", "W_M", "RETARGET_TIME_BASE", "GUIDANCE_FIRST_UPDATE",
+    "REPORTED",
 ]
 
 _D = np.pi / 180.0
@@ -79,3 +80,21 @@ INERTIA_UNCERTAINTY = 0.30
 # Sect. 4: allocation weights W_delta = diag(1, ..., 1) (8), W_M = diag(1, 1, 1).
 W_DELTA = np.eye(8)
 W_M = np.eye(3)
+
+# ---------------------------------------------------------------------------
+# Reported results (Sect. 4 text, Fig. 2 and Table 1). The package never
+# retypes these; the report, the book and the tests read them from here.
+# ---------------------------------------------------------------------------
+
+#: Values the paper reports for its closed loop.
+#: ``feedback_updates``: "the number of feedback calculations is 1818" (Sect. 4, Case 1);
+#: ``resolve_time_s``: Fig. 2(a) and text, each update takes 0.4-1.85 s, mean 0.5806 s (Table 1);
+#: ``retarget_max_resolve_s``: Fig. 2(b), Case 2's slowest update 3.1316 s;
+#: ``terminal_error``: Table 1, |h - h_f| = 12.3438 ft, |V - V_f| = 2.9226 ft/s,
+#: |gamma - gamma_f| = 0.0985 deg at the TAEM interface (Sect. 4, Table 1).
+REPORTED = {
+    "feedback_updates": 1818,
+    "resolve_time_s": {"min": 0.4, "max": 1.85, "mean": 0.5806},
+    "retarget_max_resolve_s": 3.1316,
+    "terminal_error": {"h_ft": 12.3438, "V_ft_s": 2.9226, "gamma_deg": 0.0985},
+}

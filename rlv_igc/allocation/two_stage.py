@@ -67,7 +67,7 @@ from typing import NamedTuple
 import numpy as np
 
 from rlv_igc.errors import DimensionError, InfeasibleError, NonFiniteError
-from rlv_igc.allocation_sls import (
+from rlv_igc.allocation.active_set import (
     ERR_NONFINITE,
     ERR_ORDER,
     STATUS_OPTIMAL,
@@ -102,7 +102,7 @@ MAX_ITERATIONS = 100
 # of A_F A_F^T counts as lost: singular values below 1e-6 of ||A||_F.
 _RANK_TOL = 1e-12
 # Multiplier tolerance of the scaled problem (||A||_F = 1, max diag H = 1),
-# relative to the gradient size (see rlv_igc.allocation_sls.sls_solve).
+# relative to the gradient size (see rlv_igc.allocation.active_set.sls_solve).
 _LAM_TOL = 1e-11
 
 
@@ -172,7 +172,7 @@ class AllocationResult:
 
 class _Reduced(NamedTuple):
     """Problem (34) reduced to the free surfaces and scaled (see
-    :func:`rlv_igc.allocation_sls.reduce_problem`)."""
+    :func:`rlv_igc.allocation.active_set.reduce_problem`)."""
 
     k: int
     free: np.ndarray  # int indices of the free surfaces
@@ -337,7 +337,7 @@ def allocate_active_set(B, m, lower, upper, W_delta=None, W_m=None, *, failed=No
     minimises ``delta^T W_delta delta`` over the phase-1 minimisers
     ``{delta in box : B delta = B delta_1}`` by a null-space active set
     (Härkegård 2002, 2003; QCAT ``sls_alloc``). See
-    :mod:`rlv_igc.allocation_sls` for the kernel.
+    :mod:`rlv_igc.allocation.active_set` for the kernel.
 
     Parameters
     ----------
@@ -455,7 +455,7 @@ def allocate_cvxpy(B, m, lower, upper, W_delta=None, W_m=None, *, failed=None, s
     a saturated solution slide by ``~sqrt(2 r1* tol)`` along the face of
     the attainable set, e.g. 1e-4 rad for tol = 1e-8. Bounds that stage 1's
     duals show binding are held fixed in stage 2 (they hold on all of
-    ``Theta``). See :mod:`rlv_igc.allocation_cvxpy`.
+    ``Theta``). See :mod:`rlv_igc.allocation.cvxpy_reference`.
 
     Parameters
     ----------
@@ -481,7 +481,7 @@ def allocate_cvxpy(B, m, lower, upper, W_delta=None, W_m=None, *, failed=None, s
     >>> np.round(delta, 6).tolist(), status.name
     ([0.2, -0.2, 0.2], 'ATTAINED')
     """
-    from rlv_igc.allocation_cvxpy import solve_two_stage
+    from rlv_igc.allocation.cvxpy_reference import solve_two_stage
 
     if solver not in ("CLARABEL", "OSQP"):  # checked first: also when no surface is free
         raise ValueError(f"solver must be 'CLARABEL' or 'OSQP'; found {solver!r}")

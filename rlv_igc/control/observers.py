@@ -15,16 +15,16 @@ system (14) with ``Delta1 = 0``, ``Delta2 = -dF_dot``.
 
 Discretisation: explicit Euler over one sample ``dt`` with ``phi`` held
 (the sample's value); ``e1/||e1||^(1/2)`` and ``e1/||e1||`` via
-:func:`rlv_igc.sosm.pow_vec`, which is 0 at ``e1 = 0``.
+:func:`rlv_igc.control.sosm.pow_vec`, which is 0 at ``e1 = 0``.
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import DimensionError, NonFiniteError
-from .scenario import OBSERVER_GAINS
-from .sosm import pow_vec
+from rlv_igc.errors import DimensionError, NonFiniteError
+from rlv_igc.paper import OBSERVER_GAINS
+from rlv_igc.control.sosm import pow_vec
 
 __all__ = ["ObserverGains", "DisturbanceObserver"]
 
@@ -35,7 +35,7 @@ class ObserverGains:
 
     Defaults are the paper's values for both loops, Sect. 4:
     ``k1 = 0.15, k2 = 0.2, k3 = 0.35, k4 = 0.01``
-    (:data:`rlv_igc.scenario.OBSERVER_GAINS`).
+    (:data:`rlv_igc.paper.OBSERVER_GAINS`).
 
     Examples
     --------

@@ -25,7 +25,7 @@ Examples
 
 import numpy as np
 
-from . import backend as bk
+from rlv_igc import backend as bk
 
 __all__ = ["heat_rate", "dynamic_pressure", "normal_load", "path_constraints", "lift_drag"]
 

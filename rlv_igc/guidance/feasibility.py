@@ -23,13 +23,12 @@ See ``tests/test_guidance.py`` (it needs an optimal solution).
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
-from .constraints import path_constraints
-from .dynamics import translational_rhs
-from .errors import DimensionError
-from .guidance import taem_interface
-from .scenario import STOP_TOLERANCE
+from rlv_igc.vehicle.constraints import path_constraints
+from rlv_igc.dynamics.translational import integrate_translational
+from rlv_igc.errors import DimensionError
+from rlv_igc.guidance.ocp import taem_interface
+from rlv_igc.paper import STOP_TOLERANCE
 
 __all__ = ["FeasibilityReport", "check_feasibility", "simulate_open_loop"]
 
@@ -124,10 +123,6 @@ def simulate_open_loop(solution, vehicle, *, rtol=1e-10, atol=None, h_event=None
         x, u = solution.interpolate([tc])
         return (x[6, 0], x[7, 0]) if nx == 8 else (u[0, 0], u[1, 0])
 
-    def rhs(t, y):
-        a, s = attitude(t)
-        return translational_rhs(y, a, s, vehicle)
-
     events = None
     t_end = tf
     if h_event is not None:
@@ -139,8 +134,8 @@ def simulate_open_loop(solution, vehicle, *, rtol=1e-10, atol=None, h_event=None
         t_end = tf + t_extra
     if atol is None:
         atol = 1e-10 * np.array([1e5, 1.0, 1.0, 1e4, 1.0, 1.0])
-    return solve_ivp(rhs, (t0, t_end), solution.x0[:6], method="DOP853", rtol=rtol,
-                     atol=atol, events=events, dense_output=True)
+    return integrate_translational(vehicle, solution.x0[:6], attitude, (t0, t_end), events=events,
+                                   method="DOP853", rtol=rtol, atol=atol)
 
 
 def check_feasibility(solution, vehicle, taem, *, rtol=1e-10, dt=0.5, tolerance=None):

@@ -1,0 +1,166 @@
+"""Steps 2-3 of Sect. 3.1: the on-line optimal feedback re-solves (build once, solve warm)."""
+
+import time
+from typing import NamedTuple
+
+import numpy as np
+
+from rlv_igc import gpm
+from rlv_igc.guidance.ocp import ONLINE_MESH, parameter_vector, reentry_ocp, taem_interface
+
+__all__ = ["OnlineGuidance", "GuidanceCommand"]
+
+
+class GuidanceCommand(NamedTuple):
+    """Attitude commands of the guidance and their rates (rad, rad/s)."""
+
+    alpha: np.ndarray
+    sigma: np.ndarray
+    alpha_dot: np.ndarray
+    sigma_dot: np.ndarray
+
+
+class OnlineGuidance:
+    """Build-once, re-solve-fast reentry NLP for Steps 2-3 of Sect. 3.1.
+
+    The NLP of :func:`reentry_ocp` on one fixed mesh is built once; the
+    current time and augmented state and the TAEM interface are its
+    parameters ``p`` (:func:`parameter_vector`). Each :meth:`resolve`
+    starts from the previous solution interpolated onto the new window
+    ``[t_now, tf_prev]`` (the remaining part of the old trajectory).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    reference : gpm.Solution
+        The off-line (Step 1) solution; the first re-solve starts from it.
+    taem : str or dict or array_like, optional
+        Current TAEM interface.
+    mesh : gpm.Mesh, optional
+        Online mesh; default ``Mesh.uniform(*ONLINE_MESH)``.
+    cost : str, optional
+    options, warm_options : dict, optional
+        casadi nlpsol options of the cold and the multiplier warm-start
+        IPOPT instances (see :class:`rlv_igc.gpm.GaussPseudospectral`).
+    warm_start_multipliers : bool, optional
+        Reuse the previous multipliers when the previous solution comes
+        from this NLP and the TAEM target is unchanged (default True).
+    prime : bool, optional
+        Solve once from ``reference`` at its own initial point while
+        constructing, so that both IPOPT instances (cold and multiplier
+        warm start) exist before the first timed re-solve and :attr:`last`
+        is a solution of this NLP (default True).
+    **ocp_kwargs
+        Passed to :func:`reentry_ocp`.
+
+    Attributes
+    ----------
+    transcription : gpm.GaussPseudospectral
+    last : gpm.Solution
+        The latest successful solution (initially ``reference``).
+    history : list of dict
+        Per re-solve: ``t, status, iterations, wall_time, tf, retarget``.
+
+    Examples
+    --------
+    See ``tests/test_guidance.py`` and ``benchmarks/bench_guidance.py``.
+    """
+
+    def __init__(self, vehicle, reference, *, taem="original", mesh=None,
+                 cost="min_final_latitude", options=None, warm_options=None,
+                 warm_start_multipliers=True, prime=True, **ocp_kwargs):
+        self.vehicle = vehicle
+        self.taem = taem_interface(taem)
+        self.mesh = gpm.Mesh.uniform(*ONLINE_MESH) if mesh is None else mesh
+        ocp = (reference.problem if (not ocp_kwargs and cost == _cost_of(reference))
+               else reentry_ocp(vehicle, cost=cost, **ocp_kwargs))
+        self.problem = ocp
+        self.transcription = gpm.GaussPseudospectral(ocp, self.mesh, options=options,
+                                                     warm_options=warm_options)
+        self.warm_start_multipliers = bool(warm_start_multipliers)
+        self.last = reference
+        self.history = []
+        if prime:
+            p = parameter_vector(reference.t0, reference.x0, self.taem)
+            sol = self.transcription.solve(p=p, guess=reference)
+            if sol.success:
+                self.last = sol
+                if self.warm_start_multipliers:
+                    sol2 = self.transcription.solve(p=p, guess=sol, warm_start_multipliers=True)
+                    if sol2.success:
+                        self.last = sol2
+
+    def resolve(self, t_now, x_now, *, taem=None, guess=None):
+        """Re-solve from the current time and augmented state.
+
+        Parameters
+        ----------
+        t_now : float
+            Current time, s.
+        x_now : array_like, shape (8,)
+            Current augmented state ``[h, lon, lat, V, gamma, chi, alpha, sigma]``.
+        taem : str or dict or array_like, optional
+            A new TAEM interface (retarget, Remark 2); default the current.
+        guess : gpm.Guess or gpm.Solution, optional
+            Default: the latest solution shifted to ``[t_now, tf_prev]``.
+
+        Returns
+        -------
+        gpm.Solution
+            A failed solve is returned with ``success=False`` and does not
+            replace :attr:`last`.
+        """
+        retarget = False
+        if taem is not None:
+            new = taem_interface(taem)
+            retarget = not np.array_equal(new, self.taem)
+            self.taem = new
+        p = parameter_vector(t_now, x_now, self.taem)
+        prev = self.last
+        if guess is None:
+            tf = max(prev.tf, float(t_now) + 1.0)
+            guess = gpm.Guess.from_solution(prev, t0=float(t_now), tf=tf)
+        warm = self.warm_start_multipliers and not retarget
+        start = time.perf_counter()
+        sol = self.transcription.solve(p=p, guess=guess, warm_start_multipliers=warm)
+        sol.stats["resolve_wall_time"] = time.perf_counter() - start
+        self.history.append({"t": float(t_now), "status": sol.status,
+                             "iterations": sol.stats["iterations"],
+                             "wall_time": sol.stats["wall_time"], "tf": sol.tf,
+                             "retarget": retarget,
+                             "multiplier_warm_start": sol.stats["multiplier_warm_start"]})
+        if sol.success:
+            self.last = sol
+        return sol
+
+
+    def commands(self, t):
+        """Guidance commands of the latest plan and their rates.
+
+        The commands ``alpha*(t), sigma*(t)`` are the augmented states 7-8
+        of :attr:`last`, i.e. the integral of the optimal virtual control
+        ``u* = [alpha_dot, sigma_dot]`` (Sect. 3.1, used by eq. (13)); the
+        rates are ``u*`` itself, which the attitude controller needs as
+        ``Theta*_dot`` (eq. (23)). Times outside the plan are clipped to its
+        window (and the rates there are the plan's end values).
+
+        Parameters
+        ----------
+        t : float or array_like, shape (k,)
+            Times, s.
+
+        Returns
+        -------
+        GuidanceCommand
+            ``alpha, sigma`` (rad) and ``alpha_dot, sigma_dot`` (rad/s), each
+            shape (k,); unpacks as ``alpha, sigma, alpha_dot, sigma_dot``.
+        """
+        s = self.last
+        tt = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), s.t0, s.tf)
+        x, u = s.interpolate(tt)
+        return GuidanceCommand(x[6], x[7], u[0], u[1])
+
+
+def _cost_of(solution):
+    name = solution.problem.name
+    return name.split("reentry-", 1)[1] if name.startswith("reentry-") else None

@@ -1,0 +1,239 @@
+"""What a run depends on, as values: :class:`Case`, :class:`Command`, :class:`Disturbance`.
+
+A :class:`Case` is frozen and picklable (a Monte Carlo campaign ships it
+to a worker as it is). Everything a run uses comes from it: the
+controller's (nominal) vehicle and the truth vehicle, the inertia error,
+the plant, the gain preset, the command, the disturbances, the sample
+time, the duration, the seed and how densely to record. Nothing is read
+from a default file behind the caller's back.
+"""
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from rlv_igc.control.gains import PRESETS
+from rlv_igc.dynamics.control_oriented import paper_disturbance
+from rlv_igc.paper import DISTURBANCE_AMPLITUDE, DISTURBANCE_HALF_PERIODS, T_SAMPLE
+
+__all__ = ["Command", "Disturbance", "Case", "PLANTS", "DEFAULT_SEED", "kinematic_disturbance"]
+
+#: The project's recorded seed (README, ``tests/conftest.py``).
+DEFAULT_SEED = 20261213
+
+#: The plants of :func:`rlv_igc.simulation.run` (``plants.py``).
+PLANTS = ("control_oriented",)
+
+
+def _vec3(name, v):
+    a = np.asarray(v, dtype=float)
+    if a.shape != (3,) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be 3 finite numbers; found {v!r}")
+    return tuple(float(x) for x in a)
+
+
+@dataclass(frozen=True)
+class Command:
+    """An attitude command profile ``t -> (Theta*, Theta*_dot)`` as a value.
+
+    Parameters
+    ----------
+    kind : {"step", "ramp"}
+        ``"step"``: ``Theta* = Theta0 + delta`` for ``t >= 0``;
+        ``"ramp"``: ``Theta* = Theta0 + rate min(t, t_end)``, then hold.
+    Theta0 : tuple of 3 floats
+        Start, rad.
+    delta : tuple of 3 floats, optional
+        Step (rad) or ramp rate (rad/s).
+    t_end : float, optional
+        End of the ramp, s.
+
+    Examples
+    --------
+    >>> Command("ramp", (0.0, 0.0, 0.0), (0.01, 0.0, 0.0), t_end=10.0)(5.0)[0].tolist()
+    [0.05, 0.0, 0.0]
+    """
+
+    kind: str
+    Theta0: tuple
+    delta: tuple = (0.0, 0.0, 0.0)
+    t_end: float = math.inf
+
+    def __post_init__(self):
+        if self.kind not in ("step", "ramp"):
+            raise ValueError(f"Command kind must be 'step' or 'ramp'; found {self.kind!r}")
+        object.__setattr__(self, "Theta0", _vec3("Theta0", self.Theta0))
+        object.__setattr__(self, "delta", _vec3("delta", self.delta))
+        if not self.t_end > 0.0:
+            raise ValueError(f"t_end must be > 0; found {self.t_end}")
+
+    def __call__(self, t):
+        """``(Theta*, Theta*_dot)`` at time ``t``, rad and rad/s."""
+        T0, d = np.array(self.Theta0), np.array(self.delta)
+        if self.kind == "step":
+            return T0 + d, np.zeros(3)
+        if t < self.t_end:
+            return T0 + d * t, d
+        return T0 + d * self.t_end, np.zeros(3)
+
+
+def kinematic_disturbance(t, Theta=None, omega=None):
+    """Surrogate dF1 of eq. (17), rad/s.
+
+    The paper gives no dF1 for its tests; this one has the size of the
+    translational terms that (17) neglects from (10)-(12) (~1e-3 rad/s at
+    reentry turn rates) and a 20 s period:
+    ``1e-3 [1, -0.5, 0.5] (1 + sin(pi t / 10))``.
+
+    Examples
+    --------
+    >>> kinematic_disturbance(0.0)
+    array([ 0.001 , -0.0005,  0.0005])
+    """
+    return 1e-3 * np.array([1.0, -0.5, 0.5]) * (1.0 + np.sin(np.pi * t / 10.0))
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """The disturbances of a run, as values.
+
+    Parameters
+    ----------
+    moment : bool, optional
+        The paper's ``Delta D_i = A [1 + sin(pi t/T1) + sin(pi t/T2)]`` on
+        each axis (Sect. 4), ft*lbf (default True).
+    amplitude : float, optional
+        ``A``, ft*lbf (default Sect. 4's 100).
+    half_periods : tuple of 2 floats, optional
+        ``(T1, T2)``, s (default Sect. 4's (125, 250)).
+    kinematic : bool, optional
+        The surrogate dF1 of :func:`kinematic_disturbance` in eq. (17)
+        (control-oriented plant only; default False).
+    """
+
+    moment: bool = True
+    amplitude: float = DISTURBANCE_AMPLITUDE
+    half_periods: tuple = DISTURBANCE_HALF_PERIODS
+    kinematic: bool = False
+
+    def moment_at(self, t):
+        """``Delta D(t)``, ft*lbf, shape (3,)."""
+        if not self.moment:
+            return np.zeros(3)
+        if (self.amplitude, tuple(self.half_periods)) == (DISTURBANCE_AMPLITUDE, DISTURBANCE_HALF_PERIODS):
+            return paper_disturbance(t)
+        T1, T2 = self.half_periods
+        return self.amplitude * (1.0 + math.sin(math.pi * t / T1) + math.sin(math.pi * t / T2)) * np.ones(3)
+
+    def kinematic_at(self, t, Theta, omega):
+        """dF1 of eq. (17) at ``t``, rad/s (zero unless ``kinematic``)."""
+        return kinematic_disturbance(t, Theta, omega) if self.kinematic else np.zeros(3)
+
+
+@dataclass(frozen=True, eq=False)
+class Case:
+    """Everything one run depends on (frozen, picklable).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The nominal vehicle: the controller's inertia (and, in the closed
+        loop, the guidance's and the allocator's model) come from it.
+    command : Command
+        Attitude command (attitude-only plants).
+    t_final : float
+        Duration, s.
+    truth_vehicle : Vehicle, optional
+        The plant's vehicle (default: ``vehicle``); may carry another
+        inertia or dispersed aerodynamics.
+    inertia_error : float, optional
+        Relative inertia error ``f`` of the plant: its inertia is
+        ``(1 + f)`` times the truth vehicle's (Sect. 4: +-0.3). Default 0.
+    plant : str, optional
+        One of :data:`PLANTS` (default ``"control_oriented"``, eqs. (17)-(18)).
+    preset : str, optional
+        Gain preset of :data:`rlv_igc.control.PRESETS` (default ``"paper"``).
+    controller_options : tuple of (str, value) pairs, optional
+        Extra :class:`~rlv_igc.control.AttitudeController` keywords, e.g.
+        ``(("use_observers", False),)``.
+    Theta0, omega0 : tuple of 3 floats, optional
+        Initial attitude (rad) and body rates (rad/s); default: the
+        command's start and zero rates.
+    disturbance : Disturbance, optional
+        Default: the paper's moment disturbance only.
+    dt : float, optional
+        Sample time of the attitude loop, s (Sect. 4: 5 ms).
+    seed : int, optional
+        Seed of any randomness of the run (recorded in its history).
+    record_every : int, optional
+        Record every k-th sample (default 1).
+    name : str, optional
+        A label (the named runs of :mod:`rlv_igc.simulation.runs` set it).
+
+    Examples
+    --------
+    >>> from rlv_igc.vehicle import load_vehicle
+    >>> c = Case(load_vehicle(), Command("step", (0.7, 0, 0), (0.01, 0, 0)), t_final=1.0, preset="tuned")
+    >>> bool(c.truth_inertia[0, 0] == c.vehicle.inertia[0, 0])
+    True
+    >>> c.replace(inertia_error=0.3).truth_inertia[0, 0] / c.vehicle.inertia[0, 0]
+    np.float64(1.3)
+    """
+
+    vehicle: object
+    command: Command
+    t_final: float
+    truth_vehicle: object = None
+    inertia_error: float = 0.0
+    plant: str = "control_oriented"
+    preset: str = "paper"
+    controller_options: tuple = ()
+    Theta0: tuple = None
+    omega0: tuple = (0.0, 0.0, 0.0)
+    disturbance: Disturbance = field(default_factory=Disturbance)
+    dt: float = T_SAMPLE
+    seed: int = DEFAULT_SEED
+    record_every: int = 1
+    name: str = ""
+
+    def __post_init__(self):
+        if self.plant not in PLANTS:
+            raise ValueError(f"plant must be one of {PLANTS}; found {self.plant!r}")
+        if self.preset not in PRESETS:
+            raise ValueError(f"preset must be one of {sorted(PRESETS)}; found {self.preset!r}")
+        if not (math.isfinite(self.dt) and self.dt > 0.0):
+            raise ValueError(f"dt must be finite and > 0 s; found {self.dt}")
+        if not (math.isfinite(self.t_final) and self.t_final >= self.dt):
+            raise ValueError(f"t_final must be finite and >= one sample ({self.dt} s); found {self.t_final}")
+        if not (math.isfinite(self.inertia_error) and self.inertia_error > -1.0):
+            raise ValueError(f"inertia_error must be finite and > -1; found {self.inertia_error}")
+        if not (isinstance(self.record_every, int) and self.record_every >= 1):
+            raise ValueError(f"record_every must be an int >= 1; found {self.record_every!r}")
+        if not isinstance(self.command, Command):
+            raise TypeError(f"command must be a Command; found {type(self.command).__name__}")
+        opts = dict(self.controller_options)
+        object.__setattr__(self, "controller_options", tuple(sorted(opts.items())))
+        if self.Theta0 is None:
+            object.__setattr__(self, "Theta0", self.command.Theta0)
+        object.__setattr__(self, "Theta0", _vec3("Theta0", self.Theta0))
+        object.__setattr__(self, "omega0", _vec3("omega0", self.omega0))
+
+    @property
+    def plant_vehicle(self):
+        """The truth vehicle (``truth_vehicle`` or, if None, ``vehicle``)."""
+        return self.vehicle if self.truth_vehicle is None else self.truth_vehicle
+
+    @property
+    def truth_inertia(self):
+        """The plant's inertia ``(1 + inertia_error) I_truth``, slug*ft^2."""
+        return (1.0 + self.inertia_error) * np.asarray(self.plant_vehicle.inertia, dtype=float)
+
+    @property
+    def n_samples(self):
+        """Number of samples ``round(t_final / dt)``."""
+        return int(round(self.t_final / self.dt))
+
+    def replace(self, **changes):
+        """A copy with some fields changed."""
+        return replace(self, **changes)
