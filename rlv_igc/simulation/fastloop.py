@@ -1,0 +1,1289 @@
+"""The compiled 5 ms inner loop of the integrated closed loop (Fig. 1).
+
+Per sample ``k`` (``t_k = k dt``, ``dt`` = 5 ms, Sect. 4):
+
+1. measure the truth ``Theta = [alpha, beta, sigma]``, ``omega = [p, q, r]``;
+2. controller step: observers (22), (24), laws (23), (25), Levant's
+   differentiator for ``omega*_dot``, integrators -> ``M_cmd``
+   (:class:`rlv_igc.control.AttitudeController`);
+3. allocation at the current flight condition with the *nominal* vehicle:
+   ``(M0, B) = Lambda C_B, Lambda B`` of eq. (33), ``B delta = M_cmd - M0``
+   solved by the two-stage active set of (34)
+   (:func:`rlv_igc.allocation.allocate_active_set`, warm-started from the
+   previous sample) -> ``delta`` and the achieved moment ``M = M0 + B delta``;
+4. truth 6-DOF step: eqs. (1)-(12) with the truth vehicle and inertia,
+   classical RK4 over ``[t_k, t_k + dt]``, zero-order hold on ``delta``,
+   disturbance ``s dD(t)`` of Sect. 4 at the stage times.
+
+Three implementations of the same loop, one record layout
+(:data:`RECORD_FIELDS`):
+
+* :func:`run_samples` -- a numba kernel: the controller twin
+  :func:`controller_step` (state in plain arrays, error codes instead of
+  exceptions), the numba SLS kernels of :mod:`rlv_igc.allocation.active_set`,
+  and the truth step, allocation terms and path quantities compiled to C
+  from the symbolic equations (:mod:`rlv_igc.simulation.codegen`), called through
+  their addresses;
+* :func:`run_samples_reference` -- the readable Python loop with
+  :class:`~rlv_igc.control.AttitudeController`,
+  :func:`~rlv_igc.allocation.allocate_active_set` and any plant object
+  (:class:`NumpyPlant`: RK4 on :func:`rlv_igc.dynamics.six_dof_rhs`; or the
+  Python-called casadi Functions of :mod:`rlv_igc.simulation.codegen`, the fallback
+  without a C compiler);
+* :class:`ClosedLoopKernel` -- the object a guidance loop holds: truth
+  state, controller and allocator states, and :meth:`ClosedLoopKernel.run`
+  for one guidance interval of ``N`` samples with any backend.
+
+The tests compare the kernel with the reference sample by sample.
+
+Examples
+--------
+>>> import numpy as np
+>>> from rlv_igc.vehicle import load_vehicle
+>>> from rlv_igc.control import make_controller
+>>> from rlv_igc.paper import INITIAL_STATE
+>>> v = load_vehicle()
+>>> loop = ClosedLoopKernel(v, make_controller(v.inertia, "tuned"), backend="numpy")
+>>> loop.reset(np.concatenate([INITIAL_STATE, [0.534, 0.0, 0.0, 0.0, 0.0, 0.0]]))
+>>> cmd = np.tile([0.534, 0.0, 0.0], (4, 1))
+>>> res = loop.run(cmd, np.zeros((4, 3)))
+>>> res.status, res.n_done, res.records["delta"].shape
+(0, 4, (4, 8))
+"""
+
+import copy
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
+
+from rlv_igc.allocation.two_stage import (
+    ATTAIN_RTOL,
+    MAX_ITERATIONS,
+    AllocationResult,
+    Status,
+    _LAM_TOL,
+    _RANK_TOL,
+)
+from rlv_igc.allocation.two_stage import allocate_active_set
+from rlv_igc.allocation.active_set import (
+    STATUS_OPTIMAL,
+    _chol_solve,
+    _cholesky,
+    finish_allocation,
+    reduce_problem,
+    sls_solve,
+)
+from rlv_igc.dynamics.control_oriented import paper_disturbance
+from rlv_igc.simulation.codegen import N_DELTA, N_STATE, build_plant
+from rlv_igc.vehicle.constraints import dynamic_pressure, heat_rate, normal_load
+from rlv_igc.control.controller import AttitudeController
+from rlv_igc.dynamics.six_dof import six_dof_rhs
+from rlv_igc.errors import DimensionError, NonFiniteError, SingularityError
+from rlv_igc.paper import T_SAMPLE
+
+__all__ = [
+    "STATUS_OK", "STATUS_NONFINITE", "STATUS_SINGULARITY", "STATUS_ALLOCATION", "STATUS_H_MIN",
+    "STATUS_NAMES", "ALLOC_CODES", "RECORD_FIELDS", "RECORD_SLICES", "N_RECORD",
+    "N_CTRL_PARAMS", "N_CTRL_STATE", "N_CTRL_DIAG", "N_CTRL_WORK",
+    "controller_params", "controller_state", "controller_step",
+    "NumpyPlant", "run_samples", "run_samples_reference", "new_records", "record_views",
+    "IntervalResult", "ClosedLoopKernel",
+]
+
+# ----------------------------------------------------------------- status codes
+STATUS_OK = 0           #: all N samples done
+STATUS_NONFINITE = 1    #: a NaN/inf in the controller's inputs or outputs, or in the truth step
+STATUS_SINGULARITY = 2  #: |cos(beta)| < cos_beta_min: R of eq. (19) near-singular
+STATUS_ALLOCATION = 3   #: the allocator failed (no authority or iteration limit)
+STATUS_H_MIN = 4        #: the truth altitude fell below ``h_min`` (sample completed)
+STATUS_NAMES = {STATUS_OK: "ok", STATUS_NONFINITE: "non-finite", STATUS_SINGULARITY: "singularity",
+                STATUS_ALLOCATION: "allocation failure", STATUS_H_MIN: "below h_min"}
+
+#: Allocation status per sample (record column ``alloc_status``).
+ALLOC_CODES = {0: Status.ATTAINED, 1: Status.SATURATED, 2: Status.NO_AUTHORITY, 3: Status.MAX_ITERATIONS}
+_ALLOC_CODE = {v: k for k, v in ALLOC_CODES.items()}
+
+# ----------------------------------------------------------------- record layout
+#: Columns of a record row (name, width), written at every sample k. The row
+#: holds the state at t_k, the command at t_k, what the controller and the
+#: allocator computed from them, and the deflections held over [t_k, t_k + dt].
+#: Units: t s; x [ft, rad, rad, ft/s, rad, rad, rad, rad, rad, rad/s, rad/s,
+#: rad/s]; Theta_cmd rad; Theta_cmd_dot rad/s; omega_cmd (omega*) rad/s;
+#: omega_cmd_dot rad/s^2; M_cmd, M ft*lbf; delta rad; path [Btu/ft^2/s,
+#: lbf/ft^2, g]; sigma_o rad; sigma_i rad/s; dF1_hat rad/s; dF2_hat rad/s^2;
+#: x2o rad/s; x2i rad/s^2; alloc_status (ALLOC_CODES), alloc_iterations,
+#: alloc_residual ft*lbf.
+RECORD_FIELDS = (
+    ("t", 1), ("x", 12), ("Theta_cmd", 3), ("Theta_cmd_dot", 3),
+    ("omega_cmd", 3), ("omega_cmd_dot", 3), ("sigma_o", 3), ("sigma_i", 3),    # controller diagnostics,
+    ("dF1_hat", 3), ("dF2_hat", 3), ("x2o", 3), ("x2i", 3),                    # contiguous, in diag order
+    ("M_cmd", 3), ("M", 3), ("delta", 8), ("path", 3),
+    ("alloc_status", 1), ("alloc_iterations", 1), ("alloc_residual", 1),
+)
+RECORD_SLICES = {}
+_o = 0
+for _name, _w in RECORD_FIELDS:
+    RECORD_SLICES[_name] = slice(_o, _o + _w)
+    _o += _w
+N_RECORD = _o  #: columns of a record row
+del _o, _name, _w
+_C_T = RECORD_SLICES["t"].start
+_C_X = RECORD_SLICES["x"].start
+_C_TC = RECORD_SLICES["Theta_cmd"].start
+_C_TCD = RECORD_SLICES["Theta_cmd_dot"].start
+_C_DIAG = RECORD_SLICES["omega_cmd"].start   # omega_cmd .. x2i: the controller diagnostics, in order
+_C_MCMD = RECORD_SLICES["M_cmd"].start
+_C_M = RECORD_SLICES["M"].start
+_C_DELTA = RECORD_SLICES["delta"].start
+_C_PATH = RECORD_SLICES["path"].start
+assert RECORD_SLICES["x2i"].stop - _C_DIAG == 24
+_C_AST = RECORD_SLICES["alloc_status"].start
+
+# ----------------------------------------------------------------- controller arrays
+# parameters (float64): gains, observer gains, dt, switches, differentiator, inertia
+_P_K1O, _P_K2O, _P_K1I, _P_K2I, _P_P = 0, 1, 2, 3, 4
+_P_OBS_O = 5      # k1..k4 of (22)
+_P_OBS_I = 9      # k1..k4 of (24)
+_P_DT, _P_USE_OBS, _P_USE_INT, _P_ORDER, _P_COSB = 13, 14, 15, 16, 17
+_P_G0, _P_G1, _P_GTOP = 18, 21, 24   # differentiator gains per channel (3 each)
+_P_I, _P_IINV = 27, 36               # I, I^-1 row-major (9 each)
+N_CTRL_PARAMS = 45
+# state (float64): x2o, x2i, observer (22) z1 z2, observer (24) z1 z2, differentiator z (3 x 3), flags
+_S_X2O, _S_X2I, _S_Z1O, _S_Z2O, _S_Z1I, _S_Z2I, _S_DZ = 0, 3, 6, 9, 12, 15, 18
+_S_INIT_O, _S_INIT_I, _S_INIT_D = 27, 28, 29
+N_CTRL_STATE = 30
+#: diagnostics: omega*, omega*_dot, sigma_o, sigma_i, dF1_hat, dF2_hat, x2o, x2i (3 each)
+N_CTRL_DIAG = 24
+
+
+def controller_params(controller):
+    """Parameters of an :class:`AttitudeController` as a flat array.
+
+    Parameters
+    ----------
+    controller : AttitudeController
+
+    Returns
+    -------
+    params : ndarray, shape (N_CTRL_PARAMS,)
+        Gains of (23), (25), observer gains of (22), (24), ``dt`` (s), the
+        switches, the differentiator's gains and order, ``cos_beta_min``,
+        ``I`` and ``I^-1`` (slug*ft^2, row-major), as the controller holds them.
+    """
+    if not isinstance(controller, AttitudeController):
+        raise TypeError(f"controller must be an AttitudeController; found {type(controller).__name__}")
+    c = controller
+    g, go, gi, d = c.gains, c.outer_observer.gains, c.inner_observer.gains, c.differentiator
+    if d.m != 3:
+        raise DimensionError(f"the differentiator must have 3 channels; found {d.m}")
+    P = np.zeros(N_CTRL_PARAMS)
+    P[[_P_K1O, _P_K2O, _P_K1I, _P_K2I, _P_P]] = g.K1o, g.K2o, g.K1i, g.K2i, g.p
+    P[_P_OBS_O:_P_OBS_O + 4] = go.k1, go.k2, go.k3, go.k4
+    P[_P_OBS_I:_P_OBS_I + 4] = gi.k1, gi.k2, gi.k3, gi.k4
+    for name, obj in (("outer observer", c.outer_observer), ("inner observer", c.inner_observer),
+                      ("differentiator", d)):
+        if obj.dt != c.dt:
+            raise ValueError(f"the {name} must sample at the controller's dt = {c.dt} s; found {obj.dt}")
+    P[_P_DT] = c.dt
+    P[_P_USE_OBS] = float(c.use_observers)
+    P[_P_USE_INT] = float(c.use_integrators)
+    P[_P_ORDER] = d.order
+    P[_P_COSB] = c.cos_beta_min
+    P[_P_G0:_P_G0 + 3] = d._g0              # the differentiator's own gains (same bits)
+    P[_P_G1:_P_G1 + 3] = d._g1 if d.order == 2 else 0.0
+    P[_P_GTOP:_P_GTOP + 3] = d._gtop
+    P[_P_I:_P_I + 9] = c.I.ravel()
+    P[_P_IINV:_P_IINV + 9] = c.I_inv.ravel()
+    return P
+
+
+def controller_state(controller):
+    """Current states of an :class:`AttitudeController` as a flat array.
+
+    Parameters
+    ----------
+    controller : AttitudeController
+
+    Returns
+    -------
+    state : ndarray, shape (N_CTRL_STATE,)
+        ``x2o`` (rad/s), ``x2i`` (rad/s^2), ``z1, z2`` of (22) and (24),
+        the differentiator states, and three flags (1 once the observers /
+        differentiator have been initialised at their first sample).
+    """
+    c = controller
+    S = np.zeros(N_CTRL_STATE)
+    S[_S_X2O:_S_X2O + 3] = c.x2o
+    S[_S_X2I:_S_X2I + 3] = c.x2i
+    for obs, z1, z2, flag in ((c.outer_observer, _S_Z1O, _S_Z2O, _S_INIT_O),
+                              (c.inner_observer, _S_Z1I, _S_Z2I, _S_INIT_I)):
+        S[z2:z2 + 3] = obs.z2
+        if obs.z1 is not None:
+            S[z1:z1 + 3] = obs.z1
+            S[flag] = 1.0
+    d = c.differentiator
+    if d.z is not None:
+        S[_S_DZ:_S_DZ + 3 * (d.order + 1)] = d.z.ravel()
+        S[_S_INIT_D] = 1.0
+    return S
+
+
+# ----------------------------------------------------------------- numba controller twin
+@njit(cache=True, inline="always")
+def _pow3(x0, x1, x2, a):
+    """:func:`rlv_igc.sosm.pow_vec` on a 3-vector, same arithmetic: ``||x||^(a-1) x``."""
+    m = max(abs(x0), abs(x1), abs(x2))
+    if m == 0.0:
+        return 0.0, 0.0, 0.0
+    y0 = x0 / m
+    y1 = x1 / m
+    y2 = x2 / m
+    ny = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+    scale = (m ** a) * (ny ** a) / ny
+    return y0 * scale, y1 * scale, y2 * scale
+
+
+@njit(cache=True, inline="always")
+def _sign(v):
+    if v > 0.0:
+        return 1.0
+    if v < 0.0:
+        return -1.0
+    return 0.0
+
+
+@njit(cache=True)
+def _solve3(A, b, a, x):
+    """``x = A^-1 b`` for 3x3 ``A`` by LU with partial pivoting (LAPACK getf2/getrs order).
+
+    ``a`` (3, 3) and ``x`` (3,) are work/output arrays (no allocation).
+    """
+    for i in range(3):
+        x[i] = b[i]
+        for c in range(3):
+            a[i, c] = A[i, c]
+    for j in range(3):
+        piv = j
+        big = abs(a[j, j])
+        for i in range(j + 1, 3):
+            if abs(a[i, j]) > big:
+                big = abs(a[i, j])
+                piv = i
+        if piv != j:
+            for c in range(3):
+                tmp = a[j, c]
+                a[j, c] = a[piv, c]
+                a[piv, c] = tmp
+            tmp = x[j]
+            x[j] = x[piv]
+            x[piv] = tmp
+        r = 1.0 / a[j, j]
+        for i in range(j + 1, 3):
+            a[i, j] *= r
+            for c in range(j + 1, 3):
+                a[i, c] -= a[i, j] * a[j, c]
+    for i in range(3):              # L y = P b (unit lower)
+        for c in range(i):
+            x[i] -= a[i, c] * x[c]
+    for i in range(2, -1, -1):      # U x = y
+        for c in range(i + 1, 3):
+            x[i] -= a[i, c] * x[c]
+        x[i] /= a[i, i]
+
+
+@njit(cache=True, inline="always")
+def _observer_update(P, S, kp, iz1, iz2, z1, z2, sg, phi, h):
+    """One explicit-Euler step of observer (22)/(24) (:class:`rlv_igc.observers.DisturbanceObserver`)."""
+    k1 = P[kp]
+    k2 = P[kp + 1]
+    k3 = P[kp + 2]
+    k4 = P[kp + 3]
+    e0 = z1[0] - sg[0]
+    e1 = z1[1] - sg[1]
+    e2 = z1[2] - sg[2]
+    h0, h1, h2 = _pow3(e0, e1, e2, 0.5)
+    u0, u1, u2 = _pow3(e0, e1, e2, 0.0)
+    S[iz1] = z1[0] + h * (-k1 * h0 - k2 * e0 + z2[0] + phi[0])
+    S[iz1 + 1] = z1[1] + h * (-k1 * h1 - k2 * e1 + z2[1] + phi[1])
+    S[iz1 + 2] = z1[2] + h * (-k1 * h2 - k2 * e2 + z2[2] + phi[2])
+    S[iz2] = z2[0] + h * (-k3 * u0 - k4 * e0)
+    S[iz2 + 1] = z2[1] + h * (-k3 * u1 - k4 * e1)
+    S[iz2 + 2] = z2[2] + h * (-k3 * u2 - k4 * e2)
+
+
+#: Length of the controller's work array (scratch, no state).
+N_CTRL_WORK = 96
+
+
+@njit(cache=True)
+def controller_step(P, S, Theta, omega, Theta_cmd, Theta_cmd_dot, M, diag):
+    """One 5 ms sample of the controller, numba twin of :meth:`AttitudeController.step`.
+
+    Parameters
+    ----------
+    P : ndarray, shape (N_CTRL_PARAMS,)
+        :func:`controller_params`.
+    S : ndarray, shape (N_CTRL_STATE,)
+        :func:`controller_state`; advanced in place (only on success).
+    Theta, omega : ndarray, shape (3,)
+        Measured [alpha, beta, sigma] (rad) and [p, q, r] (rad/s).
+    Theta_cmd, Theta_cmd_dot : ndarray, shape (3,)
+        Command Theta* (rad) and its rate (rad/s).
+    M : ndarray, shape (3,)
+        Out: control moments of eq. (25), ft*lbf.
+    diag : ndarray, shape (N_CTRL_DIAG,)
+        Out: omega*, omega*_dot, sigma_o, sigma_i, dF1_hat, dF2_hat, x2o,
+        x2i at this sample (before the states advance).
+
+    Returns
+    -------
+    code : int
+        ``STATUS_OK``, ``STATUS_NONFINITE`` (an input or ``M`` not finite)
+        or ``STATUS_SINGULARITY`` (``|cos beta| < cos_beta_min``). On an
+        error ``S`` is left unchanged.
+    """
+    W = np.empty(N_CTRL_WORK)
+    return _controller_step(P, S, Theta, omega, Theta_cmd, Theta_cmd_dot, M, diag, W)
+
+
+@njit(cache=True)
+def _controller_step(P, S, Theta, omega, Theta_cmd, Theta_cmd_dot, M, diag, W):
+    """:func:`controller_step` with a work array ``W`` (N_CTRL_WORK,): no allocation."""
+    for i in range(3):
+        if not (math.isfinite(Theta[i]) and math.isfinite(omega[i]) and math.isfinite(Theta_cmd[i])
+                and math.isfinite(Theta_cmd_dot[i])):
+            return STATUS_NONFINITE
+    alpha = Theta[0]
+    beta = Theta[1]
+    cb = math.cos(beta)
+    if abs(cb) < P[_P_COSB]:
+        return STATUS_SINGULARITY
+    p = P[_P_P]
+    h = P[_P_DT]
+    use_obs = P[_P_USE_OBS] != 0.0
+
+    # ---- outer loop: eqs. (20), (22), (23)
+    sa = math.sin(alpha)
+    ca_ = math.cos(alpha)
+    tb = math.tan(beta)
+    R = W[0:9].reshape((3, 3))
+    R[0, 0] = -ca_ * tb                     # eq. (19), package bank convention
+    R[0, 1] = 1.0
+    R[0, 2] = -sa * tb
+    R[1, 0] = sa
+    R[1, 1] = 0.0
+    R[1, 2] = -ca_
+    R[2, 0] = ca_ / cb
+    R[2, 1] = 0.0
+    R[2, 2] = sa / cb
+    so = W[18:21]
+    for i in range(3):
+        so[i] = Theta[i] - Theta_cmd[i]
+    init_o = S[_S_INIT_O] != 0.0
+    z1o = W[21:24]
+    z2o = W[24:27]
+    for i in range(3):
+        z1o[i] = S[_S_Z1O + i] if init_o else so[i]     # observer reset at its first sample
+        z2o[i] = S[_S_Z2O + i] if init_o else 0.0
+    dF1 = W[27:30]
+    for i in range(3):
+        dF1[i] = z2o[i] if use_obs else 0.0
+    q0, q1, q2 = _pow3(so[0], so[1], so[2], p)
+    v = W[30:33]
+    K1o = P[_P_K1O]
+    v[0] = Theta_cmd_dot[0] - K1o * q0 + S[_S_X2O] - dF1[0]
+    v[1] = Theta_cmd_dot[1] - K1o * q1 + S[_S_X2O + 1] - dF1[1]
+    v[2] = Theta_cmd_dot[2] - K1o * q2 + S[_S_X2O + 2] - dF1[2]
+    ws = W[63:66]
+    _solve3(R, v, W[66:75].reshape((3, 3)), ws)         # eq. (23): omega* = R^-1 v
+
+    # ---- omega*_dot: Levant differentiator (rlv_igc.differentiator)
+    order = int(P[_P_ORDER])
+    init_d = S[_S_INIT_D] != 0.0
+    dz = W[9:18].reshape((3, 3))
+    for r_ in range(3):
+        for i in range(3):
+            dz[r_, i] = S[_S_DZ + 3 * r_ + i] if init_d else 0.0
+    if not init_d:
+        for i in range(3):
+            dz[0, i] = ws[i]
+    wsd = W[33:36]
+    for i in range(3):
+        e0 = dz[0, i] - ws[i]
+        g0 = P[_P_G0 + i]
+        gtop = P[_P_GTOP + i]
+        if order == 1:
+            v0 = -g0 * math.sqrt(abs(e0)) * _sign(e0) + dz[1, i]
+            dz[1, i] = dz[1, i] - h * gtop * _sign(dz[1, i] - v0)
+            dz[0, i] = dz[0, i] + h * v0
+        else:
+            v0 = -g0 * np.cbrt(e0 * e0) * _sign(e0) + dz[1, i]
+            e1 = dz[1, i] - v0
+            v1 = -P[_P_G1 + i] * math.sqrt(abs(e1)) * _sign(e1) + dz[2, i]
+            dz[2, i] = dz[2, i] - h * gtop * _sign(dz[2, i] - v1)
+            dz[1, i] = dz[1, i] + h * v1
+            dz[0, i] = dz[0, i] + h * v0
+        wsd[i] = dz[1, i]
+
+    # ---- inner loop: eqs. (21), (24), (25)
+    si = W[36:39]
+    for i in range(3):
+        si[i] = omega[i] - ws[i]
+    init_i = S[_S_INIT_I] != 0.0
+    z1i = W[39:42]
+    z2i = W[42:45]
+    for i in range(3):
+        z1i[i] = S[_S_Z1I + i] if init_i else si[i]
+        z2i[i] = S[_S_Z2I + i] if init_i else 0.0
+    dF2 = W[45:48]
+    for i in range(3):
+        dF2[i] = z2i[i] if use_obs else 0.0
+    Iw = W[48:51]
+    for i in range(3):
+        Iw[i] = P[_P_I + 3 * i] * omega[0] + P[_P_I + 3 * i + 1] * omega[1] + P[_P_I + 3 * i + 2] * omega[2]
+    c0 = -omega[2] * Iw[1] + omega[1] * Iw[2]           # Omega(omega) I omega
+    c1 = omega[2] * Iw[0] - omega[0] * Iw[2]
+    c2 = -omega[1] * Iw[0] + omega[0] * Iw[1]
+    gyro = W[51:54]
+    for i in range(3):
+        gyro[i] = P[_P_IINV + 3 * i] * c0 + P[_P_IINV + 3 * i + 1] * c1 + P[_P_IINV + 3 * i + 2] * c2
+    r0, r1, r2 = _pow3(si[0], si[1], si[2], p)
+    K1i = P[_P_K1I]
+    a = W[54:57]
+    a[0] = gyro[0] + wsd[0] - K1i * r0 + S[_S_X2I] - dF2[0]
+    a[1] = gyro[1] + wsd[1] - K1i * r1 + S[_S_X2I + 1] - dF2[1]
+    a[2] = gyro[2] + wsd[2] - K1i * r2 + S[_S_X2I + 2] - dF2[2]
+    for i in range(3):                                   # eq. (25): M = I a
+        M[i] = P[_P_I + 3 * i] * a[0] + P[_P_I + 3 * i + 1] * a[1] + P[_P_I + 3 * i + 2] * a[2]
+    for i in range(3):
+        if not math.isfinite(M[i]):
+            return STATUS_NONFINITE
+
+    # ---- diagnostics at this sample
+    for i in range(3):
+        diag[i] = ws[i]
+        diag[3 + i] = wsd[i]
+        diag[6 + i] = so[i]
+        diag[9 + i] = si[i]
+        diag[12 + i] = dF1[i]
+        diag[15 + i] = dF2[i]
+        diag[18 + i] = S[_S_X2O + i]
+        diag[21 + i] = S[_S_X2I + i]
+
+    # ---- advance the states, explicit Euler (commit)
+    phi_o = W[57:60]                                  # R omega - Theta*_dot, eq. (22)
+    for i in range(3):
+        phi_o[i] = (R[i, 0] * omega[0] + R[i, 1] * omega[1] + R[i, 2] * omega[2]) - Theta_cmd_dot[i]
+    phi_i = W[60:63]                                  # -gyro - omega*_dot + I^-1 M, eq. (24)
+    for i in range(3):
+        iM = P[_P_IINV + 3 * i] * M[0] + P[_P_IINV + 3 * i + 1] * M[1] + P[_P_IINV + 3 * i + 2] * M[2]
+        phi_i[i] = -gyro[i] - wsd[i] + iM
+    _observer_update(P, S, _P_OBS_O, _S_Z1O, _S_Z2O, z1o, z2o, so, phi_o, h)   # eq. (22)
+    _observer_update(P, S, _P_OBS_I, _S_Z1I, _S_Z2I, z1i, z2i, si, phi_i, h)   # eq. (24)
+    if P[_P_USE_INT] != 0.0:
+        e = 2.0 * p - 1.0
+        f0, f1, f2 = _pow3(so[0], so[1], so[2], e)
+        c = h * P[_P_K2O] * p
+        S[_S_X2O] = S[_S_X2O] - c * f0                   # eq. (23)
+        S[_S_X2O + 1] = S[_S_X2O + 1] - c * f1
+        S[_S_X2O + 2] = S[_S_X2O + 2] - c * f2
+        f0, f1, f2 = _pow3(si[0], si[1], si[2], e)
+        c = h * P[_P_K2I] * p
+        S[_S_X2I] = S[_S_X2I] - c * f0                   # eq. (25)
+        S[_S_X2I + 1] = S[_S_X2I + 1] - c * f1
+        S[_S_X2I + 2] = S[_S_X2I + 2] - c * f2
+    for r_ in range(3):
+        for i in range(3):
+            S[_S_DZ + 3 * r_ + i] = dz[r_, i]
+    S[_S_INIT_O] = 1.0
+    S[_S_INIT_I] = 1.0
+    S[_S_INIT_D] = 1.0
+    return STATUS_OK
+
+
+# ----------------------------------------------------------------- C calls from numba
+_DBL = ir.DoubleType()
+_DP = _DBL.as_pointer()
+_I32 = ir.IntType(32)
+
+
+def _data(context, builder, aty, val):
+    return context.make_array(aty)(context, builder, val).data
+
+
+@intrinsic
+def _c_rk4(typingctx, addr, x, delta, t, s, out):
+    """Call ``int rk4(double* x, double* delta, double t, double s, double* out)`` at ``addr``."""
+    sig = types.int32(types.int64, x, delta, types.float64, types.float64, out)
+
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(_I32, [_DP, _DP, _DBL, _DBL, _DP])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        a = signature.args
+        return builder.call(fn, [_data(context, builder, a[1], args[1]), _data(context, builder, a[2], args[2]),
+                                 args[3], args[4], _data(context, builder, a[5], args[5])])
+    return sig, codegen
+
+
+@intrinsic
+def _c_alloc(typingctx, addr, x, M0, B):
+    """Call ``int alloc(double* x, double* M0, double* B)`` at ``addr``."""
+    sig = types.int32(types.int64, x, M0, B)
+
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(_I32, [_DP, _DP, _DP])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        a = signature.args
+        return builder.call(fn, [_data(context, builder, a[i], args[i]) for i in (1, 2, 3)])
+    return sig, codegen
+
+
+@intrinsic
+def _c_path(typingctx, addr, x, out):
+    """Call ``int path(double* x, double* out)`` at ``addr``."""
+    sig = types.int32(types.int64, x, out)
+
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(_I32, [_DP, _DP])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        a = signature.args
+        return builder.call(fn, [_data(context, builder, a[i], args[i]) for i in (1, 2)])
+    return sig, codegen
+
+
+# ----------------------------------------------------------------- allocation fast path
+#: Smallest Cholesky pivot of ``A H^-1 A^T`` (relative to its trace; ``||A||_F = 1``)
+#: for the closed-form interior solution; below it the active set decides.
+_INTERIOR_PIVOT_TOL = 1e-8
+
+
+@njit(cache=True)
+def _interior_allocation(A, b, H, hvec, lo, hi, x):
+    """Closed-form solution of the reduced (34) when no bound is active.
+
+    On the reduced, scaled problem of :func:`rlv_igc.allocation.active_set.reduce_problem`
+    (``min x'Hx/2 + h'x`` over the minimisers of ``||A x - b||`` in the box):
+    if ``A`` has full row rank, stage 1 attains ``A x = b`` and the stage-2
+    optimum without the box is
+    ``x* = H^-1 A^T (A H^-1 A^T)^-1 (b + A H^-1 h) - H^-1 h``.
+    When ``x*`` lies strictly inside the box it solves (34) (feasible and
+    optimal for a relaxation), which is the common, unsaturated case of
+    the 5 ms loop. Writes ``x`` and returns True then; returns False
+    (``x`` untouched) otherwise, and the active set
+    (:func:`rlv_igc.allocation.active_set.sls_solve`) takes over.
+    """
+    r, n = A.shape
+    if n < r:
+        return False
+    L = _cholesky(H)
+    Y = _chol_solve(L, np.ascontiguousarray(A.T))             # H^-1 A^T, (n, r)
+    g = np.empty((n, 1))
+    for j in range(n):
+        g[j, 0] = hvec[j]
+    g = _chol_solve(L, g)                                      # H^-1 h
+    G = np.zeros((r, r))
+    rhs = np.empty(r)
+    for i in range(r):
+        acc = b[i]
+        for j in range(n):
+            acc += A[i, j] * g[j, 0]
+        rhs[i] = acc
+        for c in range(r):
+            acc = 0.0
+            for j in range(n):
+                acc += A[i, j] * Y[j, c]
+            G[i, c] = acc
+    tr = 0.0
+    for i in range(r):
+        tr += G[i, i]
+    Lg = np.zeros((r, r))                                      # Cholesky of G with a rank test
+    for j in range(r):
+        d = G[j, j]
+        for k in range(j):
+            d -= Lg[j, k] * Lg[j, k]
+        if not d > _INTERIOR_PIVOT_TOL * tr:
+            return False
+        Lg[j, j] = math.sqrt(d)
+        for i in range(j + 1, r):
+            acc = G[i, j]
+            for k in range(j):
+                acc -= Lg[i, k] * Lg[j, k]
+            Lg[i, j] = acc / Lg[j, j]
+    mu = _chol_solve(Lg, rhs.reshape(r, 1))
+    xs = np.empty(n)
+    for j in range(n):
+        acc = -g[j, 0]
+        for c in range(r):
+            acc += Y[j, c] * mu[c, 0]
+        if not (lo[j] < acc < hi[j]):
+            return False
+        xs[j] = acc
+    x[:] = xs
+    return True
+
+
+@njit(cache=True)
+def _interior_allocation_full(B, m, Winv, lo, hi, Y, delta):
+    """Allocation-free :func:`_interior_allocation` on the full problem (no failed/stuck surfaces).
+
+    ``delta* = W^-1 B^T (B W^-1 B^T)^-1 m`` (``W = W_delta``), the stage-2
+    optimum of (34) when ``B`` (3, k) has full row rank; accepted (True,
+    ``delta`` written) only strictly inside the box. ``Y`` is (k, 3) scratch.
+    """
+    k = B.shape[1]
+    for j in range(k):                     # Y = W^-1 B^T
+        for c in range(3):
+            acc = 0.0
+            for q in range(k):
+                acc += Winv[j, q] * B[c, q]
+            Y[j, c] = acc
+    g00 = g01 = g02 = g11 = g12 = g22 = 0.0
+    for j in range(k):                     # G = B Y (SPD for full rank)
+        g00 += B[0, j] * Y[j, 0]
+        g01 += B[0, j] * Y[j, 1]
+        g02 += B[0, j] * Y[j, 2]
+        g11 += B[1, j] * Y[j, 1]
+        g12 += B[1, j] * Y[j, 2]
+        g22 += B[2, j] * Y[j, 2]
+    tol = _INTERIOR_PIVOT_TOL * (g00 + g11 + g22)
+    if not g00 > tol:                      # Cholesky G = L L^T with a rank test
+        return False
+    l00 = math.sqrt(g00)
+    l10 = g01 / l00
+    l20 = g02 / l00
+    d1 = g11 - l10 * l10
+    if not d1 > tol:
+        return False
+    l11 = math.sqrt(d1)
+    l21 = (g12 - l20 * l10) / l11
+    d2 = g22 - l20 * l20 - l21 * l21
+    if not d2 > tol:
+        return False
+    l22 = math.sqrt(d2)
+    y0 = m[0] / l00                        # G mu = m
+    y1 = (m[1] - l10 * y0) / l11
+    y2 = (m[2] - l20 * y0 - l21 * y1) / l22
+    mu2 = y2 / l22
+    mu1 = (y1 - l21 * mu2) / l11
+    mu0 = (y0 - l10 * mu1 - l20 * mu2) / l00
+    for j in range(k):
+        v = Y[j, 0] * mu0 + Y[j, 1] * mu1 + Y[j, 2] * mu2
+        if not (lo[j] < v < hi[j]):
+            return False
+    for j in range(k):
+        delta[j] = Y[j, 0] * mu0 + Y[j, 1] * mu1 + Y[j, 2] * mu2
+    return True
+
+
+# ----------------------------------------------------------------- the kernel
+@njit(cache=True)
+def run_samples(fn, x, k0, dt, dist_scale, P, S, Theta_cmd, Theta_cmd_dot,
+                lower, upper, W_delta, Winv, Lt, fixed, fixed_val, alloc_delta, alloc_ws, imax,
+                h_min, rec):
+    """Run ``N`` consecutive 5 ms samples of the closed loop (compiled).
+
+    Parameters
+    ----------
+    fn : ndarray of int64, shape (3,)
+        Addresses of the compiled ``rk4``, ``alloc`` and ``path`` functions
+        (:attr:`rlv_igc.simulation.codegen.CompiledPlant.addresses`).
+    x : ndarray, shape (12,)
+        Truth state at ``t = k0 dt``; advanced in place.
+    k0 : int
+        Global index of the first sample (``t_k = (k0 + k) dt``).
+    dt : float
+        Sample period, s (the plant's RK4 step).
+    dist_scale : float
+        Factor ``s`` on Sect. 4's disturbance (passed to ``rk4``).
+    P, S : ndarray
+        Controller parameters and state (:func:`controller_params`,
+        :func:`controller_state`); ``S`` advanced in place.
+    Theta_cmd, Theta_cmd_dot : ndarray, shape (N, 3)
+        Commands on the sample grid, rad and rad/s.
+    lower, upper : ndarray, shape (8,)
+        Deflection limits (31), rad.
+    W_delta, Winv : ndarray, shape (8, 8)
+        Control weight of (34) and its inverse.
+    Lt : ndarray, shape (3, 3)
+        ``L^T`` of ``W_M = L L^T``.
+    fixed : ndarray of bool, shape (8,); fixed_val : ndarray, shape (8,)
+        Failed (0 rad) or stuck surfaces and their angles, rad.
+    alloc_delta : ndarray, shape (8,); alloc_ws : ndarray of int8, shape (8,)
+        Warm start (last deflections and active set); updated in place.
+    imax : int
+        Allocator iteration limit.
+    h_min : float
+        Stop after the first step that ends below this altitude, ft.
+    rec : ndarray, shape (>= N, N_RECORD)
+        Record rows, written at every sample (layout :data:`RECORD_FIELDS`).
+
+    Returns
+    -------
+    status : int
+        ``STATUS_OK`` or the reason of the stop.
+    n_done : int
+        Samples completed; ``x``, ``S`` and the warm start are those at
+        ``t = (k0 + n_done) dt``. Rows ``[0, n_done)`` are complete; after
+        an error, row ``n_done`` holds what was computed before it.
+    """
+    N = Theta_cmd.shape[0]
+    M_cmd = np.empty(3)
+    diag = np.empty(N_CTRL_DIAG)
+    Theta = np.empty(3)
+    omega = np.empty(3)
+    tc = np.empty(3)
+    tcd = np.empty(3)
+    M0 = np.empty(3)
+    Bcm = np.empty(3 * N_DELTA)
+    B = np.empty((3, N_DELTA))
+    mvec = np.empty(3)
+    pq = np.empty(3)
+    xn = np.empty(N_STATE)
+    S_save = np.empty(S.shape[0])
+    Wc = np.empty(N_CTRL_WORK)
+    Y = np.empty((N_DELTA, 3))
+    delta = np.empty(N_DELTA)
+    wsf_full = np.zeros(N_DELTA, dtype=np.int8)
+    nfix = 0
+    bound_full = 0.0
+    for j in range(N_DELTA):
+        if fixed[j]:
+            nfix += 1
+        bound_full = max(bound_full, abs(lower[j]), abs(upper[j]))
+    for k in range(N):
+        t = (k0 + k) * dt
+        row = rec[k]
+        row[_C_T] = t
+        for i in range(N_STATE):
+            row[_C_X + i] = x[i]
+        for i in range(3):
+            Theta[i] = x[6 + i]
+            omega[i] = x[9 + i]
+            tc[i] = Theta_cmd[k, i]
+            tcd[i] = Theta_cmd_dot[k, i]
+            row[_C_TC + i] = tc[i]
+            row[_C_TCD + i] = tcd[i]
+        # ---- controller, eqs. (22)-(25)
+        S_save[:] = S
+        code = _controller_step(P, S, Theta, omega, tc, tcd, M_cmd, diag, Wc)
+        if code != STATUS_OK:
+            return code, k
+        for i in range(N_CTRL_DIAG):
+            row[_C_DIAG + i] = diag[i]
+        for i in range(3):
+            row[_C_MCMD + i] = M_cmd[i]
+        # ---- allocation (33)-(34) with the nominal vehicle at this flight condition
+        _c_alloc(fn[1], x, M0, Bcm)
+        for i in range(3):
+            for j in range(N_DELTA):
+                B[i, j] = Bcm[i + 3 * j]
+            mvec[i] = M_cmd[i] - M0[i]
+        acode = 0
+        it = 0
+        nf = N_DELTA
+        if nfix == 0 and _interior_allocation_full(B, mvec, Winv, lower, upper, Y, delta):
+            # unsaturated, no failures: the closed form of (34), no bound active
+            residual = 0.0
+            for i in range(3):
+                acc = 0.0
+                for q in range(3):
+                    e = -mvec[q]
+                    for j in range(N_DELTA):
+                        e += B[q, j] * delta[j]
+                    acc += Lt[i, q] * e
+                residual += acc * acc
+            residual = math.sqrt(residual)
+            s = 0.0
+            for i in range(3):
+                for j in range(N_DELTA):
+                    acc = 0.0
+                    for q in range(3):
+                        acc += Lt[i, q] * B[q, j]
+                    s += acc * acc
+            s = math.sqrt(s)
+            for j in range(N_DELTA):
+                wsf_full[j] = 0
+            if not residual <= ATTAIN_RTOL * s * bound_full:
+                acode = 1
+        else:
+            free, A, b, lo_f, hi_f, H, hvec, s = reduce_problem(B, mvec, lower, upper, W_delta, Lt, fixed,
+                                                                fixed_val)
+            nf = free.shape[0]
+            xw = np.empty(nf)
+            wsf = np.empty(nf, dtype=np.int8)
+            for j in range(nf):
+                xw[j] = alloc_delta[free[j]]
+                a_ = alloc_ws[free[j]]
+                wsf[j] = 1 if a_ > 0 else (-1 if a_ < 0 else 0)
+            if nf > 0 and _interior_allocation(A, b, H, hvec, lo_f, hi_f, xw):
+                for j in range(nf):           # interior: no bound in the working set
+                    wsf[j] = 0
+            elif nf > 0:
+                sc, it1, it2 = sls_solve(A, b, lo_f, hi_f, H, hvec, xw, wsf, imax, _RANK_TOL, _LAM_TOL)
+                it = it1 + it2
+                if sc != STATUS_OPTIMAL:
+                    acode = 3
+            d_, residual, cost, bound = finish_allocation(B, mvec, W_delta, Lt, free, fixed_val, xw, lo_f, hi_f)
+            delta[:] = d_
+            if acode == 0:
+                if s == 0.0:
+                    acode = 2
+                elif residual <= ATTAIN_RTOL * s * bound:
+                    acode = 0
+                else:
+                    acode = 1
+            for j in range(N_DELTA):
+                wsf_full[j] = 0
+            for j in range(nf):
+                wsf_full[free[j]] = 1 if wsf[j] > 0 else (-1 if wsf[j] < 0 else 0)
+        row[_C_AST] = acode
+        row[_C_AST + 1] = it
+        row[_C_AST + 2] = residual
+        for j in range(N_DELTA):
+            row[_C_DELTA + j] = delta[j]
+        for i in range(3):                       # achieved moment M = M0 + B delta, eq. (33)
+            acc = M0[i]
+            for j in range(N_DELTA):
+                acc += B[i, j] * delta[j]
+            row[_C_M + i] = acc
+        if acode >= 2:
+            S[:] = S_save
+            return STATUS_ALLOCATION, k
+        # ---- path quantities at t_k (truth vehicle)
+        _c_path(fn[2], x, pq)
+        for i in range(3):
+            row[_C_PATH + i] = pq[i]
+        # ---- truth: RK4 over [t_k, t_k + dt], delta held
+        _c_rk4(fn[0], x, delta, t, dist_scale, xn)
+        for i in range(N_STATE):
+            if not math.isfinite(xn[i]):
+                S[:] = S_save
+                return STATUS_NONFINITE, k
+        for j in range(N_DELTA):                 # commit the warm start
+            alloc_delta[j] = delta[j]
+            alloc_ws[j] = wsf_full[j]
+        x[:] = xn
+        if x[0] < h_min:
+            return STATUS_H_MIN, k + 1
+    return STATUS_OK, N
+
+
+# ----------------------------------------------------------------- Python reference
+class NumpyPlant:
+    """The truth plant on numpy: RK4 on :func:`rlv_igc.dynamics.six_dof_rhs`.
+
+    The readable reference of :mod:`rlv_igc.simulation.codegen`'s compiled plant.
+
+    Parameters
+    ----------
+    nominal : Vehicle
+        Vehicle of the allocator (eq. (33)).
+    truth : Vehicle, optional
+        Flown vehicle (default ``nominal``).
+    inertia_true : array_like, shape (3, 3), optional
+        Truth inertia, slug*ft^2 (default ``truth.inertia``).
+    dt : float, optional
+        RK4 step, s.
+    disturbance_scale : float, optional
+        Factor on :func:`rlv_igc.dynamics.control_oriented.paper_disturbance`.
+    """
+
+    compiled = False
+
+    def __init__(self, nominal, truth=None, inertia_true=None, dt=T_SAMPLE, disturbance_scale=1.0):
+        self.nominal = nominal
+        self.truth = nominal if truth is None else truth
+        self.inertia_true = np.array(self.truth.inertia if inertia_true is None else inertia_true, dtype=float)
+        self.dt = float(dt)
+        self.disturbance_scale = float(disturbance_scale)
+
+    def _f(self, x, delta, t):
+        dD = self.disturbance_scale * paper_disturbance(t)
+        return six_dof_rhs(x, delta, self.truth, moment_extra=dD, inertia=self.inertia_true)
+
+    def rk4(self, x, delta, t):
+        """Classical RK4 step from ``x`` at ``t`` (s), ``delta`` (rad) held."""
+        dt = self.dt
+        k1 = self._f(x, delta, t)
+        k2 = self._f(x + dt / 2 * k1, delta, t + dt / 2)
+        k3 = self._f(x + dt / 2 * k2, delta, t + dt / 2)
+        k4 = self._f(x + dt * k3, delta, t + dt)
+        return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+    def alloc_terms(self, x):
+        """``(M0, B)`` of eq. (33) for the nominal vehicle at ``x`` (ft*lbf, ft*lbf/rad)."""
+        v = self.nominal
+        h, V = float(x[0]), float(x[3])
+        qbar = 0.5 * v.atmosphere.density(h) * V**2
+        return v.moments.allocation_terms(qbar, v.S, float(x[6]), float(x[7]), np.asarray(x[9:12], dtype=float),
+                                          V, v.atmosphere.mach(h, V))
+
+    def path(self, x):
+        """``[heat rate, qbar, load factor]`` of the truth vehicle at ``x``."""
+        v = self.truth
+        h, V, a = float(x[0]), float(x[3]), float(x[6])
+        return np.array([heat_rate(h, V, a, v), dynamic_pressure(h, V, v), normal_load(h, V, a, v)], dtype=float)
+
+
+def new_records(n):
+    """Empty record rows for ``n`` samples, shape (n, N_RECORD), NaN-filled."""
+    return np.full((int(n), N_RECORD), np.nan)
+
+
+def record_views(rec):
+    """Named views of record rows (:data:`RECORD_FIELDS`), no copies.
+
+    Parameters
+    ----------
+    rec : ndarray, shape (n, N_RECORD)
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``(n,)`` for width-1 fields, ``(n, w)`` otherwise.
+    """
+    out = {}
+    for name, w in RECORD_FIELDS:
+        sl = RECORD_SLICES[name]
+        out[name] = rec[:, sl.start] if w == 1 else rec[:, sl]
+    return out
+
+
+def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lower, upper,
+                          W_delta=None, W_m=None, failed=None, stuck=None, warm_start=None,
+                          h_min=-math.inf, rec=None, max_iterations=MAX_ITERATIONS):
+    """The readable Python loop that :func:`run_samples` compiles.
+
+    Parameters
+    ----------
+    plant : NumpyPlant, CasadiPlant or CompiledPlant
+        ``rk4(x, delta, t)``, ``alloc_terms(x)``, ``path(x)``; its ``dt``.
+    controller : AttitudeController
+        Stepped in place.
+    x : ndarray, shape (12,)
+        Truth state at ``t = k0 dt``; advanced in place.
+    k0 : int
+        Global index of the first sample.
+    Theta_cmd, Theta_cmd_dot : array_like, shape (N, 3)
+        Commands, rad and rad/s.
+    lower, upper : array_like, shape (8,)
+        Deflection limits, rad.
+    W_delta, W_m, failed, stuck, max_iterations
+        As in :func:`rlv_igc.allocation.allocate_active_set`.
+    warm_start : AllocationResult, optional
+        Previous allocation.
+    h_min : float, optional
+        Stop after a step that ends below this altitude, ft.
+    rec : ndarray, shape (>= N, N_RECORD), optional
+        Record rows (new ones if None).
+
+    Returns
+    -------
+    status : int
+    n_done : int
+    rec : ndarray
+    warm_start : AllocationResult or None
+        The last successful allocation.
+
+    Notes
+    -----
+    On an error the controller has already been stepped for the failing
+    sample (unlike the kernel, which restores its state).
+    """
+    Tc = np.asarray(Theta_cmd, dtype=float)
+    Tcd = np.asarray(Theta_cmd_dot, dtype=float)
+    N = Tc.shape[0]
+    rec = new_records(N) if rec is None else rec
+    dt = plant.dt
+    for k in range(N):
+        t = (k0 + k) * dt
+        row = rec[k]
+        row[_C_T] = t
+        row[RECORD_SLICES["x"]] = x
+        row[RECORD_SLICES["Theta_cmd"]] = Tc[k]
+        row[RECORD_SLICES["Theta_cmd_dot"]] = Tcd[k]
+        try:
+            M_cmd = controller.step(t, x[6:9], x[9:12], Tc[k], Tcd[k])       # eqs. (22)-(25)
+        except SingularityError:
+            return STATUS_SINGULARITY, k, rec, warm_start
+        except NonFiniteError:
+            return STATUS_NONFINITE, k, rec, warm_start
+        st = controller.state
+        for name, val in (("omega_cmd", st.omega_star), ("omega_cmd_dot", st.omega_star_dot),
+                          ("sigma_o", st.sigma_o), ("sigma_i", st.sigma_i), ("dF1_hat", st.dF1_hat),
+                          ("dF2_hat", st.dF2_hat), ("x2o", st.x2o), ("x2i", st.x2i)):
+            row[RECORD_SLICES[name]] = val
+        row[RECORD_SLICES["M_cmd"]] = M_cmd
+        M0, B = plant.alloc_terms(x)                                           # eq. (33)
+        res = allocate_active_set(B, M_cmd - M0, lower, upper, W_delta, W_m, failed=failed, stuck=stuck,
+                                  warm_start=warm_start, max_iterations=max_iterations)   # eq. (34)
+        row[_C_AST] = _ALLOC_CODE[res.status]
+        row[_C_AST + 1] = res.iterations
+        row[_C_AST + 2] = res.residual
+        row[RECORD_SLICES["delta"]] = res.delta
+        row[RECORD_SLICES["M"]] = M0 + B @ res.delta
+        if not res.success:
+            return STATUS_ALLOCATION, k, rec, warm_start
+        row[RECORD_SLICES["path"]] = plant.path(x)
+        try:
+            xn = plant.rk4(x, res.delta, t)
+        except (NonFiniteError, ValueError, ArithmeticError):
+            return STATUS_NONFINITE, k, rec, warm_start
+        if not np.all(np.isfinite(xn)):
+            return STATUS_NONFINITE, k, rec, warm_start
+        warm_start = res
+        x[:] = xn
+        if x[0] < h_min:
+            return STATUS_H_MIN, k + 1, rec, warm_start
+    return STATUS_OK, N, rec, warm_start
+
+
+# ----------------------------------------------------------------- the object a guidance loop holds
+@dataclass
+class IntervalResult:
+    """Outcome of :meth:`ClosedLoopKernel.run` over one guidance interval.
+
+    Attributes
+    ----------
+    status : int
+        ``STATUS_OK`` or the stop reason (:data:`STATUS_NAMES`).
+    n_done : int
+        Samples completed.
+    raw : ndarray, shape (N, N_RECORD)
+        Record rows; rows ``[0, n_done)`` are complete.
+    """
+
+    status: int
+    n_done: int
+    raw: np.ndarray
+
+    @property
+    def ok(self):
+        """True when every sample of the interval ran."""
+        return self.status == STATUS_OK
+
+    @property
+    def reason(self):
+        """Human-readable status."""
+        return STATUS_NAMES[self.status]
+
+    @property
+    def records(self):
+        """Named views of the completed rows (:func:`record_views`)."""
+        return record_views(self.raw[:self.n_done])
+
+
+def _limits(vehicle, lower, upper):
+    lo = np.array(vehicle.delta_min if lower is None else lower, dtype=float)
+    hi = np.array(vehicle.delta_max if upper is None else upper, dtype=float)
+    for name, a in (("lower", lo), ("upper", hi)):
+        if a.shape != (N_DELTA,):
+            raise DimensionError(f"{name} must have shape ({N_DELTA},); found {a.shape}")
+    return lo, hi
+
+
+class ClosedLoopKernel:
+    """The 5 ms loop of Fig. 1 with its states, run one guidance interval at a time.
+
+    Parameters
+    ----------
+    nominal : Vehicle
+        The controller's and allocator's vehicle.
+    controller : AttitudeController
+        Its gains and current states are taken over (copied for the
+        ``"compiled"`` backend, stepped in place by the Python backends).
+        Its inertia should be the nominal one.
+    truth : Vehicle, optional
+        The flown vehicle (default ``nominal``).
+    inertia_true : array_like, shape (3, 3), optional
+        Truth inertia (default ``truth.inertia``), slug*ft^2.
+    disturbance_scale : float, optional
+        Factor on Sect. 4's ``dD`` (default 1).
+    lower, upper : array_like, shape (8,), optional
+        Deflection limits, rad (default the nominal vehicle's, +-40 deg).
+    W_delta : array_like, shape (8,) or (8, 8), optional
+        Control weight of (34) (default I8, Sect. 4).
+    W_m : array_like, shape (3,) or (3, 3), optional
+        Moment weight of (34) (default I3).
+    failed : sequence of int, optional
+        Failed surfaces (held at 0 rad).
+    stuck : dict of int to float, optional
+        Stuck surfaces and their angles, rad.
+    h_min : float, optional
+        :meth:`run` stops after the first step ending below this altitude,
+        ft (default -inf: never).
+    backend : {"compiled", "casadi", "numpy"}, optional
+        ``"compiled"`` (default): the numba kernel :func:`run_samples` with
+        the C plant; ``"casadi"``: :func:`run_samples_reference` with the
+        casadi Functions called from Python (also the fallback when no C
+        compiler is found); ``"numpy"``: the reference with
+        :class:`NumpyPlant`.
+    verbose : bool, optional
+        Print a line on stderr while compiling.
+
+    Attributes
+    ----------
+    x : ndarray, shape (12,)
+        Truth state at ``t = k dt``.
+    k : int
+        Global index of the next sample.
+    plant : CompiledPlant, CasadiPlant or NumpyPlant
+
+    Examples
+    --------
+    See the module docstring.
+    """
+
+    def __init__(self, nominal, controller, truth=None, inertia_true=None, *, disturbance_scale=1.0,
+                 lower=None, upper=None, W_delta=None, W_m=None, failed=None, stuck=None,
+                 h_min=-math.inf, backend="compiled", verbose=True):
+        if backend not in ("compiled", "casadi", "numpy"):
+            raise ValueError(f"backend must be 'compiled', 'casadi' or 'numpy'; found {backend!r}")
+        if not isinstance(controller, AttitudeController):
+            raise TypeError(f"controller must be an AttitudeController; found {type(controller).__name__}")
+        self.dt = controller.dt
+        self.nominal = nominal
+        self.lower, self.upper = _limits(nominal, lower, upper)
+        self.W_delta, self.W_m, self.failed, self.stuck = W_delta, W_m, failed, stuck
+        self.h_min = float(h_min)
+        if backend == "numpy":
+            self.plant = NumpyPlant(nominal, truth, inertia_true, self.dt, disturbance_scale)
+        else:
+            self.plant = build_plant(nominal, truth, inertia_true, self.dt, disturbance_scale,
+                                     compile=(backend == "compiled"), verbose=verbose)
+            if backend == "compiled" and not self.plant.compiled:
+                warnings.warn("no C compiler: ClosedLoopKernel falls back to the 'casadi' backend",
+                              RuntimeWarning, stacklevel=2)
+                backend = "casadi"
+        self.backend = backend
+        self.controller = controller
+        if backend == "compiled":
+            # validated once here; the kernel sees plain arrays
+            red = _alloc_arrays(nominal, self.lower, self.upper, W_delta, W_m, failed, stuck)
+            self._Wd, self._Lt, self._fixed, self._fixed_val = red
+            self._Winv = np.linalg.inv(self._Wd)
+            self._P = controller_params(controller)
+            self._S = controller_state(controller)
+        self.x = None
+        self.k = 0
+        self._warm = None
+        self._alloc_delta = np.zeros(N_DELTA)
+        self._alloc_ws = np.zeros(N_DELTA, dtype=np.int8)
+
+    def reset(self, x0, k0=0):
+        """Set the truth state at sample ``k0`` (``t = k0 dt``).
+
+        Parameters
+        ----------
+        x0 : array_like, shape (12,)
+            ``[h, lon, lat, V, gamma, chi, alpha, beta, sigma, p, q, r]``.
+        k0 : int, optional
+            Global sample index.
+        """
+        x0 = np.array(x0, dtype=float)
+        if x0.shape != (N_STATE,):
+            raise DimensionError(f"x0 must have shape ({N_STATE},); found {x0.shape}")
+        if not np.all(np.isfinite(x0)):
+            raise NonFiniteError(f"x0 must be finite; found {x0.tolist()}")
+        self.x = x0
+        self.k = int(k0)
+
+    def load(self, x, k, controller_state=None, warm_start=None):
+        """Set the whole loop state (compiled backend), e.g. to follow a reference.
+
+        Parameters
+        ----------
+        x : array_like, shape (12,)
+            Truth state at sample ``k``.
+        k : int
+            Global sample index.
+        controller_state : array_like, shape (N_CTRL_STATE,), optional
+            :func:`controller_state` layout (unchanged if None).
+        warm_start : AllocationResult, optional
+            The allocation whose deflections and active set start the next
+            one (unchanged if None).
+        """
+        if self.backend != "compiled":
+            raise RuntimeError("load() is for the 'compiled' backend; the Python backends keep their "
+                               "state in the controller object")
+        self.reset(x, k)
+        if controller_state is not None:
+            S = np.array(controller_state, dtype=float)
+            if S.shape != (N_CTRL_STATE,):
+                raise DimensionError(f"controller_state must have shape ({N_CTRL_STATE},); found {S.shape}")
+            self._S[:] = S
+        if warm_start is not None:
+            if not isinstance(warm_start, AllocationResult):
+                raise TypeError(f"warm_start must be an AllocationResult; found {type(warm_start).__name__}")
+            self._alloc_delta[:] = warm_start.delta
+            self._alloc_ws[:] = np.sign(warm_start.active_set)
+
+    @property
+    def t(self):
+        """Time of the next sample, s."""
+        return self.k * self.dt
+
+    @property
+    def controller_state(self):
+        """Controller states (compiled backend: :func:`controller_state` layout)."""
+        return self._S if self.backend == "compiled" else controller_state(self.controller)
+
+    def run(self, Theta_cmd, Theta_cmd_dot, out=None):
+        """Run one interval of ``N`` samples from the current state.
+
+        Parameters
+        ----------
+        Theta_cmd : array_like, shape (N, 3)
+            ``[alpha*, beta* (0), sigma*]`` at ``t_k = (self.k + j) dt``, rad.
+        Theta_cmd_dot : array_like, shape (N, 3)
+            Their rates, rad/s.
+        out : ndarray, shape (>= N, N_RECORD), optional
+            Rows to write into (e.g. a slice of a whole-flight buffer).
+
+        Returns
+        -------
+        IntervalResult
+            ``x`` and ``k`` advance by ``n_done`` samples.
+        """
+        if self.x is None:
+            raise RuntimeError("call reset(x0) before run()")
+        Tc = np.ascontiguousarray(Theta_cmd, dtype=float)
+        Tcd = np.ascontiguousarray(Theta_cmd_dot, dtype=float)
+        if Tc.ndim != 2 or Tc.shape[1] != 3 or Tcd.shape != Tc.shape:
+            raise DimensionError(f"Theta_cmd and Theta_cmd_dot must have the same shape (N, 3); "
+                                 f"found {Tc.shape} and {Tcd.shape}")
+        N = Tc.shape[0]
+        rec = new_records(N) if out is None else out
+        if rec.ndim != 2 or rec.shape[0] < N or rec.shape[1] != N_RECORD or rec.dtype != np.float64 \
+                or not rec.flags.c_contiguous:
+            raise DimensionError(f"out must be a C-contiguous float64 array of shape (>= {N}, {N_RECORD}); "
+                                 f"found {rec.shape}")
+        if self.backend == "compiled":
+            status, n = run_samples(self.plant.addresses, self.x, self.k, self.dt, self.plant.disturbance_scale,
+                                    self._P, self._S, Tc, Tcd, self.lower, self.upper, self._Wd, self._Winv, self._Lt,
+                                    self._fixed, self._fixed_val, self._alloc_delta, self._alloc_ws,
+                                    MAX_ITERATIONS, self.h_min, rec)
+        else:
+            status, n, rec, self._warm = run_samples_reference(
+                self.plant, self.controller, self.x, self.k, Tc, Tcd, self.lower, self.upper, self.W_delta,
+                self.W_m, self.failed, self.stuck, self._warm, self.h_min, rec)
+        self.k += int(n)
+        return IntervalResult(int(status), int(n), rec)
+
+
+def _alloc_arrays(nominal, lower, upper, W_delta, W_m, failed, stuck):
+    """Validate (34)'s weights and failures once, as the allocator would."""
+    from rlv_igc.allocation.two_stage import _fixed_surfaces, _weight
+
+    Wd, _ = _weight("W_delta", W_delta, N_DELTA)
+    _W, Lt = _weight("W_m", W_m, 3)
+    mask, val = _fixed_surfaces(N_DELTA, failed, stuck)
+    if np.any(lower > upper):
+        raise ValueError("lower must not exceed upper")
+    return (np.ascontiguousarray(Wd, dtype=float), np.ascontiguousarray(Lt, dtype=float),
+            mask.copy(), val.copy())
