@@ -56,6 +56,17 @@ COMMANDS = [
         "if the solve does not converge.",
         "rlv_igc.cli:_trajectory_arguments", "rlv_igc.cli:_trajectory_run"),
     Command(
+        "simulate",
+        "fly the integrated closed loop (Fig. 1): Case 1 or Case 2 of Sect. 4 on the 6-DOF model",
+        "Fly on-line optimal feedback guidance (Steps 1-3 of Sect. 3.1), the smooth SOSM attitude "
+        "controller with observers at 5 ms and the allocator (34) on the 6-DOF model over a rotating Earth, "
+        "from the Sect. 4 initial state to the TAEM interface (Case 1) or with the retarget at "
+        "t_r = 100 (1 + eps) s (Case 2). Writes DIR/summary.json (strict JSON: stop reason, terminal "
+        "errors at the stop and at the h_f crossing, feedback count, solve times, path maxima, deflections, "
+        "command jumps, tracking errors) and DIR/history.npz (every recorded sample, units in 'units'). "
+        "Exits 1 unless the flight ends inside (35).",
+        "rlv_igc.cli:_simulate_arguments", "rlv_igc.cli:_simulate_run"),
+    Command(
         "reproduce",
         "the main job: run every reproduced part and write a report beside the paper's values",
         "Run the vehicle model, the off-line GPM trajectories to both TAEM interfaces with "
@@ -182,3 +193,69 @@ def _reproduce_run(args):
     data = reproduce(args.out)
     print((Path(args.out) / "report.md").read_text())
     return 0 if data["ok"] else 1
+
+
+# --- simulate -------------------------------------------------------------------
+
+def _simulate_arguments(p):
+    p.add_argument("--case", type=int, choices=(1, 2), default=1, help="Sect. 4 case: 1 original TAEM, 2 retarget")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
+    p.add_argument("--clock", choices=("fixed", "measured"), default="fixed",
+                   help="guidance clock: fixed 1 s (deterministic) or measured solve times (as in the paper)")
+    p.add_argument("--seed", type=int, default=20261213, help="seed of Case 2's retarget time (20261213)")
+    p.add_argument("--inertia-error", type=float, default=0.3, metavar="F",
+                   help="truth inertia (1 + F) I, e.g. +0.3 or -0.3 (Sect. 4; default +0.3)")
+    p.add_argument("--preset", default=None, help="gain preset (default: the flight preset, 'tuned')")
+    p.add_argument("--vehicle", metavar="TOML", default=None, help="vehicle data file (default: the shipped one)")
+    p.add_argument("--no-latency-compensation", action="store_true",
+                   help="solve from the state at t_i, as printed in the paper (commands jump at plan switches)")
+    p.add_argument("--record-every", type=int, default=2, metavar="K",
+                   help="record every K-th 5 ms sample in history.npz (default 2: 10 ms)")
+
+
+def _simulate_run(args):
+    import json
+    import math
+    import sys
+    from pathlib import Path
+
+    import numpy as np
+
+    from rlv_igc.simulation import flight_case
+    from rlv_igc.simulation.closed_loop import fly
+    from rlv_igc.vehicle import load_vehicle
+
+    kw = {} if args.preset is None else {"preset": args.preset}
+    case = flight_case(args.case, inertia_error=args.inertia_error, clock=args.clock, seed=args.seed,
+                       latency_compensation=not args.no_latency_compensation, vehicle=load_vehicle(args.vehicle),
+                       record_every=args.record_every, **kw)
+    print(f"simulate: {case.name}, preset {case.preset}, clock {case.clock}, seed {case.seed}; "
+          "Step 1 (off-line GPM) ...", file=sys.stderr, flush=True)
+
+    def progress(t, h):
+        if int(t) % 10:
+            return
+        bar = int(30 * min(1.0, max(0.0, (183330.0 - h) / (183330.0 - 80000.0))))
+        print(f"\r  t = {t:7.1f} s  h = {h:9.0f} ft  [{'#' * bar}{'.' * (30 - bar)}]", end="", file=sys.stderr,
+              flush=True)
+
+    h = fly(case, progress=progress)
+    print("", file=sys.stderr)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    summary = h.meta["summary"]
+
+    def clean(v):
+        if isinstance(v, dict):
+            return {k: clean(x) for k, x in v.items()}
+        if isinstance(v, float) and not math.isfinite(v):
+            return None
+        return v
+
+    (out / "summary.json").write_text(json.dumps(clean(summary), indent=2, allow_nan=False) + "\n")
+    arrays = dict(h.channels, t=h.t, **h.meta["updates"])
+    np.savez_compressed(out / "history.npz", units=json.dumps(h.meta["units"]), **arrays)
+    te = summary.get("terminal_error", {})
+    print(json.dumps({"stop_reason": summary["stop_reason"], "terminal_error": te,
+                      "feedback_count": summary["feedback_count"], "wall_time_s": summary["wall_time_s"]}, indent=1))
+    return 0 if summary["meets_taem_tolerance"] else 1

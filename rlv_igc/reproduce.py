@@ -7,9 +7,9 @@ feasibility check, the warm re-solve speed, the theory verdicts on the
 paper's gains, the attitude loop on the control-oriented model and the
 control allocator. Each row names the paper's value where it reports one.
 
-The closed-loop 6-DOF simulation of Case 1 and Case 2 (Figs. 2-5, Table 1)
-is not yet part of the package; the report says so instead of inventing
-numbers.
+It also flies the integrated closed loop of Case 1 and Case 2 with both
+inertia signs (fixed 1 s guidance clock) and writes Table 1 beside the
+paper's values and the Fig. 2-5 panels (``DIR/closed_loop/``).
 """
 
 import json
@@ -143,6 +143,48 @@ def _allocation(vehicle, lines, data):
               f"cvxpy agree to {worst:.1e} rad.", ""]
 
 
+def _closed_loop(out, lines, data):
+    """Fly Case 1 and Case 2 with both inertia signs (fixed clock); Table 1 and Figs. 2-5."""
+    import matplotlib.pyplot as plt
+
+    from rlv_igc.figures import closed_loop as fc
+    from rlv_igc.simulation.runs import named_flight
+
+    names = ("case1/+0.3", "case1/-0.3", "case2/+0.3", "case2/-0.3")
+    flights = {n: named_flight(n) for n in names}
+    rows = fc.table1(flights)
+    data["closed_loop"] = {n: h.meta["summary"] for n, h in flights.items()}
+    lines += ["## Integrated closed loop: Case 1 and Case 2 (Table 1)", "",
+              "On-line GPM re-solves every 1 s (fixed clock) with latency compensation, the `tuned` attitude "
+              "preset, allocation (34) at every 5 ms sample, the 6-DOF truth with ΔD and ±30 % inertia error.", "",
+              "| flight | stop | feedback count | mean update (s) | max update (s) | |Δh| (ft) | |ΔV| (ft/s) | "
+              "|Δγ| (deg) | |ΔV| at h_f (ft/s) | |Δγ| at h_f (deg) |", "|---|---|---|---|---|---|---|---|---|---|"]
+
+    def f(v, fmt):
+        return "–" if v is None else format(v, fmt)
+
+    for r in rows:
+        lines.append(f"| {r['flight']} | {r['stop']} | {r['feedback_count']} | {f(r['mean_update_s'], '.4f')} | "
+                     f"{f(r['max_update_s'], '.4f')} | {f(r['h_ft'], '.4f')} | {f(r['V_ftps'], '.4f')} | "
+                     f"{f(r['gamma_deg'], '.4f')} | {f(r['V_ftps_at_hf'], '.2e')} | {f(r['gamma_deg_at_hf'], '.2e')} |")
+    lines += ["", "The errors 'at the stop' are at the first sample inside (35), as the paper stops; the vehicle is "
+              "then flown on to the h_f crossing, located within the step. Our update times come from the fixed "
+              "1 s clock (the solve times themselves are listed); they are not comparable with the paper's "
+              "hardware, vehicle or solver.", ""]
+    figdir = out / "closed_loop"
+    figdir.mkdir(exist_ok=True)
+    c1 = {n: flights[n] for n in ("case1/+0.3", "case2/+0.3")}
+    for fname, d in (("fig2ab_update_times", fc.fig2_update_times(flights)), ("fig2cd_attitude", fc.fig2_attitude(c1)),
+                     ("fig2e_trajectory", fc.fig2_trajectory(c1)), ("fig3_tracking", fc.fig3_tracking(flights[names[0]])),
+                     ("fig4_path", fc.fig4_path(flights[names[0]])),
+                     ("fig5_deflections", fc.fig5_deflections(flights[names[0]]))):
+        d["figure"].savefig(figdir / f"{fname}.png", dpi=150)
+        plt.close(d["figure"])
+        lines.append(f"* `closed_loop/{fname}.png`")
+    lines.append("")
+    return all(h.meta["summary"]["meets_taem_tolerance"] for h in flights.values())
+
+
 def reproduce(out_dir):
     """Run every reproduced part and write ``report.md`` and ``report.json``.
 
@@ -177,15 +219,8 @@ def reproduce(out_dir):
     _theory(lines, data)
     _attitude(lines, data)
     _allocation(vehicle, lines, data)
-    lines += ["## Not yet reproduced", "",
-              "The integrated 6-DOF closed loop of Case 1 and Case 2 — the feedback count "
-              f"({PAPER_REPORTED['feedback_updates']}), re-solve times in the loop "
-              f"({PAPER_REPORTED['resolve_time_s']['min']}–{PAPER_REPORTED['resolve_time_s']['max']} s, "
-              f"mean {PAPER_REPORTED['resolve_time_s']['mean']} s; retarget "
-              f"{PAPER_REPORTED['retarget_max_resolve_s']} s) and the terminal errors "
-              f"({PAPER_REPORTED['terminal_error']['h_ft']} ft, {PAPER_REPORTED['terminal_error']['V_ft_s']} ft/s, {PAPER_REPORTED['terminal_error']['gamma_deg']}°) of Table 1, Figs. 2–5 — needs the closed-loop "
-              "simulation, which has not landed yet.", ""]
-    data["ok"] = all(s.success for s in sols.values()) and all(
+    flights_ok = _closed_loop(out, lines, data)
+    data["ok"] = flights_ok and all(s.success for s in sols.values()) and all(
         data[f"trajectory_{k}"].get("feasibility", {}).get("within_tolerance", False) for k in sols)
     data["wall_time_s"] = time.perf_counter() - start
     lines.append(f"Report written in {data['wall_time_s']:.0f} s.")

@@ -6,18 +6,24 @@ sample while the truth dynamics integrate (RK4). :class:`Case` is the
 value that says what to run; :func:`run` returns a :class:`History`.
 """
 
-from rlv_igc.simulation.case import PLANTS, Case, Command, Disturbance, kinematic_disturbance
-from rlv_igc.simulation.engine import make_case_controller, run
+from rlv_igc.simulation.case import (
+    make_case_controller, Command, Disturbance, Case, PLANTS, CLOCKS, DEFAULT_SEED,
+    kinematic_disturbance,
+)
+from rlv_igc.simulation.engine import run
 from rlv_igc.simulation.history import History, Recorder
 from rlv_igc.simulation.plants import ControlOrientedPlant, make_plant
 from rlv_igc.simulation.runs import (
-    NAMED_RUNS, RAMP_DURATION, RAMP_RATE, STEP_SIZE, THETA0, attitude_case, command, named_case,
-    named_run, run_case,
+    THETA0, STEP_SIZE, RAMP_RATE, RAMP_DURATION, command, attitude_case, run_case, NAMED_RUNS,
+    named_case, named_run, retarget_time, flight_case, NAMED_FLIGHTS, named_flight_case,
+    named_flight, FLIGHT_PRESET,
 )
 
 __all__ = [
-    "PLANTS", "Case", "Command", "Disturbance", "kinematic_disturbance", "run", "make_case_controller",
-    "History", "Recorder", "ControlOrientedPlant", "make_plant", "NAMED_RUNS", "RAMP_DURATION",
-    "RAMP_RATE", "STEP_SIZE", "THETA0", "attitude_case", "command", "named_case", "named_run",
-    "run_case",
+    "make_case_controller", "Command", "Disturbance", "Case", "PLANTS", "CLOCKS",
+    "DEFAULT_SEED", "kinematic_disturbance", "run", "History", "Recorder",
+    "ControlOrientedPlant", "make_plant", "THETA0", "STEP_SIZE", "RAMP_RATE", "RAMP_DURATION",
+    "command", "attitude_case", "run_case", "NAMED_RUNS", "named_case", "named_run",
+    "retarget_time", "flight_case", "NAMED_FLIGHTS", "named_flight_case", "named_flight",
+    "FLIGHT_PRESET",
 ]

@@ -15,15 +15,21 @@ import numpy as np
 
 from rlv_igc.control.gains import PRESETS
 from rlv_igc.dynamics.control_oriented import paper_disturbance
-from rlv_igc.paper import DISTURBANCE_AMPLITUDE, DISTURBANCE_HALF_PERIODS, T_SAMPLE
+from rlv_igc.paper import DISTURBANCE_AMPLITUDE, DISTURBANCE_HALF_PERIODS, GUIDANCE_FIRST_UPDATE, T_SAMPLE
 
-__all__ = ["Command", "Disturbance", "Case", "PLANTS", "DEFAULT_SEED", "kinematic_disturbance"]
+__all__ = ["make_case_controller", "Command", "Disturbance", "Case", "PLANTS", "CLOCKS", "DEFAULT_SEED", "kinematic_disturbance"]
 
 #: The project's recorded seed (README, ``tests/conftest.py``).
 DEFAULT_SEED = 20261213
 
-#: The plants of :func:`rlv_igc.simulation.run` (``plants.py``).
-PLANTS = ("control_oriented",)
+#: The plants of :func:`rlv_igc.simulation.run`: the control-oriented model
+#: (17)-(18) (``plants.py``) and the integrated 6-DOF closed loop
+#: (``closed_loop.py``: guidance, attitude control, allocation, eqs. (1)-(12)).
+PLANTS = ("control_oriented", "six_dof")
+
+#: Guidance clocks of the closed loop: ``fixed`` (Delta T = guidance_period)
+#: or ``measured`` (Delta T = the solve's wall time, Remark 1).
+CLOCKS = ("fixed", "measured")
 
 
 def _vec3(name, v):
@@ -171,6 +177,20 @@ class Case:
     name : str, optional
         A label (the named runs of :mod:`rlv_igc.simulation.runs` set it).
 
+    Closed loop (``plant="six_dof"``; see :mod:`rlv_igc.simulation.closed_loop`)
+        ``taem`` (TAEM interface, default ``"original"``), ``retarget_time``
+        (s, None: no retarget) and ``retarget_taem`` (default
+        ``"retarget"``), ``clock`` (:data:`CLOCKS`), ``guidance_period``
+        (fixed-clock Delta T, s, default 1), ``solve_floor`` (smallest
+        measured Delta T, s), ``first_update`` (t1 of Step 2, s, default 15),
+        ``latency_compensation`` (default True), ``final_hold`` (no
+        re-solves once the plan has less than this left, s, default 20,
+        *surrogate*), ``path_tolerance`` (relative excess over a path limit
+        that stops the run, default 0.02), ``path_margin`` (the guidance plans
+        against limits lowered by this fraction, default 0.02, *surrogate*),
+        ``max_failed_solves`` (default 5), ``guidance_options`` (casadi
+        nlpsol options of the re-solves, as (key, value) pairs).
+
     Examples
     --------
     >>> from rlv_igc.vehicle import load_vehicle
@@ -196,6 +216,19 @@ class Case:
     seed: int = DEFAULT_SEED
     record_every: int = 1
     name: str = ""
+    taem: object = "original"
+    retarget_time: float = None
+    retarget_taem: object = "retarget"
+    clock: str = "fixed"
+    guidance_period: float = 1.0
+    solve_floor: float = 0.0
+    first_update: float = GUIDANCE_FIRST_UPDATE
+    latency_compensation: bool = True
+    final_hold: float = 20.0
+    path_tolerance: float = 0.02
+    path_margin: float = 0.02
+    max_failed_solves: int = 5
+    guidance_options: tuple = ()
 
     def __post_init__(self):
         if self.plant not in PLANTS:
@@ -210,10 +243,22 @@ class Case:
             raise ValueError(f"inertia_error must be finite and > -1; found {self.inertia_error}")
         if not (isinstance(self.record_every, int) and self.record_every >= 1):
             raise ValueError(f"record_every must be an int >= 1; found {self.record_every!r}")
-        if not isinstance(self.command, Command):
+        if self.clock not in CLOCKS:
+            raise ValueError(f"clock must be one of {CLOCKS}; found {self.clock!r}")
+        if not (math.isfinite(self.guidance_period) and self.guidance_period > 0.0):
+            raise ValueError(f"guidance_period must be finite and > 0 s; found {self.guidance_period}")
+        if self.retarget_time is not None and not (math.isfinite(self.retarget_time) and self.retarget_time >= 0):
+            raise ValueError(f"retarget_time must be None or finite and >= 0 s; found {self.retarget_time}")
+        if self.plant == "six_dof":
+            if self.command is not None:
+                raise ValueError("a six_dof case takes its commands from the guidance; command must be None")
+            if self.Theta0 is None:
+                object.__setattr__(self, "Theta0", (0.0, 0.0, 0.0))
+        elif not isinstance(self.command, Command):
             raise TypeError(f"command must be a Command; found {type(self.command).__name__}")
         opts = dict(self.controller_options)
         object.__setattr__(self, "controller_options", tuple(sorted(opts.items())))
+        object.__setattr__(self, "guidance_options", tuple(sorted(dict(self.guidance_options).items())))
         if self.Theta0 is None:
             object.__setattr__(self, "Theta0", self.command.Theta0)
         object.__setattr__(self, "Theta0", _vec3("Theta0", self.Theta0))
@@ -237,3 +282,11 @@ class Case:
     def replace(self, **changes):
         """A copy with some fields changed."""
         return replace(self, **changes)
+
+
+def make_case_controller(case):
+    """The attitude controller of ``case``: its preset, options, sample time and nominal inertia."""
+    from rlv_igc.control.controller import make_controller
+
+    return make_controller(np.asarray(case.vehicle.inertia, dtype=float), case.preset, dt=case.dt,
+                           **dict(case.controller_options))

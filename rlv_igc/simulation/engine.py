@@ -16,21 +16,15 @@ import time
 
 import numpy as np
 
-from rlv_igc.control.controller import make_controller
 from rlv_igc.errors import NonFiniteError, SingularityError
+from rlv_igc.simulation.case import make_case_controller
 from rlv_igc.simulation.history import History, Recorder
 from rlv_igc.simulation.plants import make_plant
 
-__all__ = ["run", "make_case_controller"]
+__all__ = ["run"]
 
 _ATTITUDE_CHANNELS = ("Theta", "Theta_cmd", "omega", "omega_star", "omega_star_dot", "M",
                       "dF1_hat", "dF2_hat")
-
-
-def make_case_controller(case):
-    """The attitude controller of ``case``: its preset, options, sample time and nominal inertia."""
-    return make_controller(np.asarray(case.vehicle.inertia, dtype=float), case.preset, dt=case.dt,
-                           **dict(case.controller_options))
 
 
 def run(case):
@@ -57,6 +51,9 @@ def run(case):
     >>> h.t.shape, h.stop_reason
     ((200,), 't_final')
     """
+    if case.plant == "six_dof":
+        from rlv_igc.simulation.closed_loop import fly
+        return fly(case)
     start = time.perf_counter()
     controller = make_case_controller(case)
     plant = make_plant(case)

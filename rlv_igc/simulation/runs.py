@@ -15,12 +15,14 @@ import functools
 
 import numpy as np
 
-from rlv_igc.simulation.case import Case, Command, Disturbance
+from rlv_igc.paper import RETARGET_TIME_BASE
+from rlv_igc.simulation.case import DEFAULT_SEED, Case, Command, Disturbance
 from rlv_igc.simulation.engine import run
 from rlv_igc.vehicle.model import load_vehicle
 
 __all__ = ["THETA0", "STEP_SIZE", "RAMP_RATE", "RAMP_DURATION", "command", "attitude_case",
-           "run_case", "NAMED_RUNS", "named_case", "named_run"]
+           "run_case", "NAMED_RUNS", "named_case", "named_run", "retarget_time", "flight_case",
+           "NAMED_FLIGHTS", "named_flight_case", "named_flight", "FLIGHT_PRESET"]
 
 _DEG = np.pi / 180.0
 #: Initial attitude [alpha, beta, sigma], rad (40 deg: reentry-like alpha).
@@ -129,3 +131,87 @@ def named_case(name, vehicle=None):
 def named_run(name):
     """The :class:`History` of a named run with the shipped vehicle (cached per process)."""
     return run(named_case(name))
+
+
+# ---------------------------------------------------------------------------
+# The integrated closed loop: Case 1 and Case 2 of Sect. 4
+# ---------------------------------------------------------------------------
+
+#: The preset Cases 1 and 2 fly by default (it flies with and without latency
+#: compensation; the paper's own preset flies with it and diverges without it,
+#: see ``book/paper_gains.md``).
+FLIGHT_PRESET = "tuned"
+
+
+def retarget_time(seed):
+    """Case 2's ``t_r = 100 (1 + eps)`` s with ``eps ~ U(0, 1)`` from ``numpy.random.default_rng(seed)`` (Sect. 4).
+
+    Examples
+    --------
+    >>> round(retarget_time(20261213), 3) == round(retarget_time(20261213), 3)
+    True
+    >>> 100.0 <= retarget_time(1) <= 200.0
+    True
+    """
+    eps = float(np.random.default_rng(int(seed)).uniform(0.0, 1.0))
+    return RETARGET_TIME_BASE * (1.0 + eps)
+
+
+def flight_case(case=1, *, inertia_error=0.3, preset=FLIGHT_PRESET, clock="fixed", seed=DEFAULT_SEED,
+                latency_compensation=True, vehicle=None, truth_vehicle=None, t_final=1500.0, name="", **kw):
+    """Case 1 (original TAEM interface) or Case 2 (retarget at ``t_r``) of Sect. 4 on the 6-DOF closed loop.
+
+    Parameters
+    ----------
+    case : {1, 2}
+    inertia_error : float, optional
+        Truth inertia ``(1 + f) I`` (Sect. 4: +-0.3).
+    preset : str, optional
+        Gain preset (default :data:`FLIGHT_PRESET`).
+    clock : {"fixed", "measured"}, optional
+    seed : int, optional
+        Seeds Case 2's retarget time (:func:`retarget_time`).
+    latency_compensation : bool, optional
+    vehicle, truth_vehicle : Vehicle, optional
+        Nominal and flown vehicle (default the shipped one, both).
+    t_final : float, optional
+        Time limit, s.
+    **kw
+        Other :class:`Case` fields (e.g. ``record_every``, ``guidance_period``).
+
+    Returns
+    -------
+    Case
+    """
+    if case not in (1, 2):
+        raise ValueError(f"case must be 1 or 2; found {case!r}")
+    vehicle = load_vehicle() if vehicle is None else vehicle
+    extra = {"retarget_time": retarget_time(seed), "retarget_taem": "retarget"} if case == 2 else {}
+    return Case(vehicle, None, t_final=float(t_final), truth_vehicle=truth_vehicle, plant="six_dof",
+                inertia_error=float(inertia_error), preset=preset, clock=clock, seed=int(seed),
+                latency_compensation=bool(latency_compensation), taem="original",
+                name=name or f"case{case}/{inertia_error:+.1f}", **extra, **kw)
+
+
+#: Named flights: the book's Sect. 4 figures and Table 1, the tests and ``reproduce``.
+NAMED_FLIGHTS = {
+    "case1/+0.3": dict(case=1, inertia_error=0.3),
+    "case1/-0.3": dict(case=1, inertia_error=-0.3),
+    "case2/+0.3": dict(case=2, inertia_error=0.3),
+    "case2/-0.3": dict(case=2, inertia_error=-0.3),
+    "case1/paper/+0.3": dict(case=1, inertia_error=0.3, preset="paper"),
+    "case1/paper-uncompensated/+0.3": dict(case=1, inertia_error=0.3, preset="paper", latency_compensation=False),
+}
+
+
+def named_flight_case(name, vehicle=None):
+    """The :class:`Case` of a named flight (:data:`NAMED_FLIGHTS`)."""
+    if name not in NAMED_FLIGHTS:
+        raise KeyError(f"no named flight {name!r}; known: {sorted(NAMED_FLIGHTS)}")
+    return flight_case(vehicle=vehicle, name=name, **NAMED_FLIGHTS[name])
+
+
+@functools.lru_cache(maxsize=None)
+def named_flight(name):
+    """The :class:`History` of a named flight with the shipped vehicle (cached per process)."""
+    return run(named_flight_case(name))

@@ -1,0 +1,394 @@
+"""The integrated closed loop of Fig. 1: on-line optimal feedback guidance, attitude control, allocation, 6-DOF truth.
+
+Tasks at rates (Sect. 3.1 Steps 1-3, Sect. 3.3, Sect. 3.4):
+
+* **Step 1** (before ``t0``): the off-line trajectory by adaptive GPM
+  (:func:`rlv_igc.guidance.solve_offline`); it is the first plan.
+* **Step 2** (``[t0, t1]``, ``t1`` = 15 s): the attitude loop tracks the
+  off-line plan's ``alpha*(t), sigma*(t)`` and their rates.
+* **Step 3** (``[t_i, t_i+1]``): a re-solve starts at ``t_i`` while the
+  attitude loop keeps tracking the previous plan; the new plan becomes
+  active when its solve is finished, ``t_i+1 = t_i + Delta T_i``
+  (Remark 1). ``Delta T_i`` is 1 s with the ``fixed`` clock (the default,
+  deterministic, for the tests and the book) or the solve's own wall time
+  with the ``measured`` clock (as in the paper; optional floor).
+* **Latency compensation** (on by default, not in the paper): the re-solve
+  started at ``t_i`` does not start from the state measured at ``t_i`` but
+  from the state predicted at its activation time ``t_i + Delta T`` (the
+  measured translational state propagated with eqs. (1)-(6) under the
+  active plan's commands; ``alpha, sigma`` = the active plan's commands at
+  that time). So each new plan starts where the command it replaces is,
+  and the command is continuous across plan switches. Without it, each
+  plan starts from the attitude measured at ``t_i`` but is used from
+  ``t_i + Delta T``, and the command jumps at every switch by roughly the
+  tracking error (the mechanism that destabilises the paper's outer
+  observer; ``book/paper_gains.md``).
+* **Attitude loop** every 5 ms: observers (22)/(24) and the SOSM laws
+  (23)/(25), allocation (34) at the current flight condition of the
+  nominal vehicle, the 6-DOF truth (eqs. (1)-(12), RK4, zero-order hold,
+  the paper's disturbance at the stage times, truth inertia ``(1 + f) I``)
+  -- the compiled kernel :class:`rlv_igc.simulation.fastloop.ClosedLoopKernel`.
+* **End of flight**: re-solves stop once the active plan has less than
+  ``final_hold`` s to go (the on-line mesh over a horizon of a few
+  seconds is ill-conditioned and its last solves chatter, as the paper
+  notes); the loop then tracks the last plan to the interface.
+
+Stop rules: (35) at the TAEM interface (``|h - h_f| <= 30 ft``,
+``|V - V_f| <= 3 ft/s``, ``|gamma - gamma_f| <= 0.1 deg``) -- the paper's
+rule; the downward crossing of ``h_f`` is located within the step and the
+errors there are reported too. Otherwise a clear reason: ``taem_missed``
+(below ``h_f - 30 ft`` without (35)), ``path_violation`` (a path quantity
+above ``(1 + path_tolerance)`` times its limit), ``non_finite_state``,
+``singularity``, ``allocation_failure``, ``solver_failures`` (more than
+``max_failed_solves`` consecutive failed re-solves; a failed re-solve
+keeps the last good plan and is counted), ``time_limit``.
+"""
+
+import math
+import time
+
+import numpy as np
+
+from rlv_igc.dynamics.kinematics import body_rates_from_attitude_rates
+from rlv_igc.dynamics.states import truth_state
+from rlv_igc.dynamics.translational import translational_rhs
+from rlv_igc.guidance.ocp import augmented_initial_state, taem_interface
+from rlv_igc.guidance.offline import solve_offline
+from rlv_igc.guidance.online import OnlineGuidance
+from rlv_igc.paper import DISTURBANCE_AMPLITUDE, DISTURBANCE_HALF_PERIODS, STOP_TOLERANCE
+from rlv_igc.simulation.history import History
+
+__all__ = ["fly", "stop_test", "offline_plan", "guidance_vehicle", "HISTORY_UNITS"]
+
+_D = math.pi / 180.0
+
+#: Units of the saved history channels.
+HISTORY_UNITS = {
+    "t": "s", "h": "ft", "lon": "rad", "lat": "rad", "V": "ft/s", "gamma": "rad", "chi": "rad",
+    "alpha": "rad", "beta": "rad", "sigma": "rad", "p": "rad/s", "q": "rad/s", "r": "rad/s",
+    "alpha_cmd": "rad", "beta_cmd": "rad", "sigma_cmd": "rad", "p_cmd": "rad/s", "q_cmd": "rad/s",
+    "r_cmd": "rad/s", "M_cmd": "ft*lbf", "M": "ft*lbf", "delta": "rad", "heat_rate": "Btu/ft^2/s",
+    "dynamic_pressure": "lbf/ft^2", "load_factor": "g", "update_t": "s", "solve_time": "s",
+    "solve_status": "1 = success, 0 = failure", "command_jump_alpha": "rad", "command_jump_sigma": "rad",
+}
+
+_OFFLINE_CACHE = {}
+
+
+_GUIDANCE_VEHICLES = {}
+
+
+def guidance_vehicle(vehicle, margin):
+    """The guidance's model: ``vehicle`` with its three path limits lowered by ``margin`` (planning margin).
+
+    The on-line mesh enforces the path constraints at its nodes only and the
+    attitude loop's tracking error adds to them; planning against limits
+    lowered by ``margin`` (default 2 %, *surrogate*: the excess measured in
+    flight without it was 0.8 % in load factor) keeps the flown values at or
+    below the true limits. The same object is returned for the same inputs
+    (so the Step-1 cache hits).
+    """
+    if margin == 0.0:
+        return vehicle
+    key = (id(vehicle), float(margin))
+    hit = _GUIDANCE_VEHICLES.get(key)
+    if hit is not None and hit[0] is vehicle:
+        return hit[1]
+    f = 1.0 - float(margin)
+    gv = vehicle.replace(heat_rate_max=f * vehicle.heat_rate_max, q_max=f * vehicle.q_max, n_max=f * vehicle.n_max)
+    _GUIDANCE_VEHICLES[key] = (vehicle, gv)
+    return gv
+
+
+def offline_plan(vehicle, taem):
+    """Step 1: the off-line optimum (cached per vehicle object and TAEM interface)."""
+    key = (id(vehicle), tuple(taem_interface(taem)))
+    sol = _OFFLINE_CACHE.get(key)
+    if sol is None or sol[0] is not vehicle:
+        s = solve_offline(vehicle, taem)
+        if not s.success:
+            raise RuntimeError(f"the off-line Step-1 solve failed: {s.status}: {s.message}")
+        _OFFLINE_CACHE[key] = (vehicle, s)
+        return s
+    return sol[1]
+
+
+def stop_test(h, V, gamma, taem, tolerance=STOP_TOLERANCE):
+    """Eq. (35): True where ``|h - h_f| <= 30 ft``, ``|V - V_f| <= 3 ft/s``, ``|gamma - gamma_f| <= 0.1 deg``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> bool(stop_test(80010.0, 2502.0, np.deg2rad(-5.05), "original"))
+    True
+    >>> bool(stop_test(80010.0, 2504.0, np.deg2rad(-5.05), "original"))
+    False
+    """
+    hf, Vf, gf = taem_interface(taem)
+    return ((np.abs(np.asarray(h) - hf) <= tolerance["h"]) & (np.abs(np.asarray(V) - Vf) <= tolerance["V"])
+            & (np.abs(np.asarray(gamma) - gf) <= tolerance["gamma"]))
+
+
+def _plan_commands(plan, t):
+    """``(Theta_cmd (n, 3), Theta_cmd_dot (n, 3))`` of a plan at times t (clipped to its window)."""
+    tt = np.clip(t, plan.t0, plan.tf)
+    x, u = plan.interpolate(tt)
+    past = t > plan.tf                      # after the plan's end: hold its final attitude
+    n = t.size
+    Tc = np.zeros((n, 3))
+    Tcd = np.zeros((n, 3))
+    Tc[:, 0], Tc[:, 2] = x[6], x[7]
+    Tcd[:, 0], Tcd[:, 2] = np.where(past, 0.0, u[0]), np.where(past, 0.0, u[1])
+    return Tc, Tcd
+
+
+def _predict(plan, vehicle, x8_now, t_now, t_next, n_steps=4):
+    """Guidance state predicted at ``t_next``: eqs. (1)-(6) by RK4 under the plan's commands."""
+    x = np.array(x8_now[:6], dtype=float)
+    h = (t_next - t_now) / n_steps
+    if h <= 0.0:
+        return np.array(x8_now, dtype=float)
+
+    def f(t, y):
+        a, s = plan.interpolate(np.clip([t], plan.t0, plan.tf))[0][6:8, 0]
+        return translational_rhs(y, a, s, vehicle)
+
+    t = t_now
+    for _ in range(n_steps):
+        k1 = f(t, x)
+        k2 = f(t + h / 2, x + h / 2 * k1)
+        k3 = f(t + h / 2, x + h / 2 * k2)
+        k4 = f(t + h, x + h * k3)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        t += h
+    a, s = plan.interpolate(np.clip([t_next], plan.t0, plan.tf))[0][6:8, 0]
+    return np.concatenate([x, [a, s]])
+
+
+def _initial_truth(vehicle, plan):
+    """Truth state at t0: the plan's initial state, beta = 0, body rates consistent with the plan's rates."""
+    x8 = np.asarray(plan.x0, dtype=float)
+    _, u = plan.interpolate([plan.t0])
+    Theta = np.array([x8[6], 0.0, x8[7]])
+    Theta_dot = np.array([u[0, 0], 0.0, u[1, 0]])
+    xd = translational_rhs(x8[:6], x8[6], x8[7], vehicle)
+    omega = body_rates_from_attitude_rates(Theta, Theta_dot, x8[:6], xd, vehicle.Omega)
+    return truth_state(x8, beta=0.0, omega=omega)
+
+
+def _crossing(t, x, hf):
+    """Interpolated state where h first falls through hf (or None)."""
+    below = np.flatnonzero(x[:, 0] <= hf)
+    if below.size == 0 or below[0] == 0:
+        return None
+    k = below[0]
+    h0, h1 = x[k - 1, 0], x[k, 0]
+    w = (h0 - hf) / (h0 - h1)
+    return t[k - 1] + w * (t[k] - t[k - 1]), x[k - 1] + w * (x[k] - x[k - 1])
+
+
+def fly(case, *, offline=None, progress=None, kernel_backend="compiled"):
+    """Fly one closed-loop case (plant ``"six_dof"``); return its :class:`History`.
+
+    Parameters
+    ----------
+    case : Case
+        With ``plant="six_dof"``; uses ``taem``, ``retarget_time``,
+        ``retarget_taem``, ``clock``, ``guidance_period``, ``solve_floor``,
+        ``first_update``, ``latency_compensation``, ``final_hold``,
+        ``path_tolerance``, ``max_failed_solves``, ``t_final`` (time limit),
+        ``preset``, ``inertia_error``, ``dt``, ``record_every``.
+    offline : gpm.Solution, optional
+        The Step-1 solution (default :func:`offline_plan` of the case's
+        vehicle and TAEM interface).
+    progress : callable, optional
+        Called as ``progress(t, h)`` after every guidance interval.
+    kernel_backend : {"compiled", "casadi", "numpy"}, optional
+        The 5 ms loop's implementation (default the compiled kernel).
+
+    Returns
+    -------
+    History
+        Channels at every recorded sample (see :data:`HISTORY_UNITS`), the
+        per-update arrays in ``meta["updates"]`` and the summary in
+        ``meta["summary"]``.
+    """
+    from rlv_igc.simulation.case import make_case_controller
+    from rlv_igc.simulation.fastloop import ClosedLoopKernel, RECORD_SLICES, new_records
+
+    start = time.perf_counter()
+    vehicle, truth = case.vehicle, case.plant_vehicle
+    dt = case.dt
+    taem = taem_interface(case.taem)
+    gv = guidance_vehicle(vehicle, case.path_margin)
+    plan = offline_plan(gv, case.taem) if offline is None else offline
+    opts = dict(case.guidance_options)
+    guidance = OnlineGuidance(gv, plan, taem=taem, **({"options": opts, "warm_options": opts} if opts else {}))
+    controller = make_case_controller(case)
+    hf = taem[0]
+    d = case.disturbance
+    scale = d.amplitude / DISTURBANCE_AMPLITUDE if d.moment else 0.0
+    if d.moment and tuple(d.half_periods) != tuple(DISTURBANCE_HALF_PERIODS):
+        raise ValueError("the 6-DOF loop flies the paper's disturbance half-periods "
+                         f"{DISTURBANCE_HALF_PERIODS}; found {tuple(d.half_periods)}")
+    kernel = ClosedLoopKernel(vehicle, controller, truth=truth, inertia_true=case.truth_inertia,
+                              disturbance_scale=scale, h_min=hf - STOP_TOLERANCE["h"] - 1.0,
+                              backend=kernel_backend, verbose=True)
+    x12 = _initial_truth(vehicle, plan)
+    kernel.reset(x12, 0)
+    n_max = int(round(case.t_final / dt)) + 1
+    rec = new_records(n_max)
+    t_update, solve_time, solve_ok, jump_a, jump_s, retargeted = [], [], [], [], [], False
+    failed_in_row = failed_total = 0
+    pending = None              # (activation sample index, solution)
+    next_start = int(round(case.first_update / dt))
+    stop, message = "time_limit", ""
+    limits = np.array([truth.heat_rate_max, truth.q_max, truth.n_max])
+    ps = RECORD_SLICES["path"]
+    xs = RECORD_SLICES["x"]
+    stop_at = reached_at = None
+    while kernel.k < n_max - 1:
+        k0 = kernel.k
+        # --- guidance task: activate a finished plan, start the next solve
+        if pending is not None and k0 >= pending[0]:
+            new = pending[1]
+            old_cmd, _ = _plan_commands(plan, np.array([k0 * dt]))
+            new_cmd, _ = _plan_commands(new, np.array([k0 * dt]))
+            jump_a.append(new_cmd[0, 0] - old_cmd[0, 0])
+            jump_s.append(new_cmd[0, 2] - old_cmd[0, 2])
+            plan, pending = new, None
+        if reached_at is None and pending is None and k0 >= next_start and plan.tf - k0 * dt > case.final_hold:
+            t_i = k0 * dt
+            if case.retarget_time is not None and not retargeted and t_i >= case.retarget_time:
+                taem, retargeted = taem_interface(case.retarget_taem), True
+            x_meas = kernel.x
+            x8 = np.concatenate([x_meas[:6], [x_meas[6], x_meas[8]]])
+            period = case.guidance_period
+            if case.latency_compensation and case.clock == "fixed":
+                t0_solve, x0_solve = t_i + period, _predict(plan, vehicle, x8, t_i, t_i + period)
+            else:
+                t0_solve, x0_solve = t_i, x8
+            c0 = time.perf_counter()
+            sol = guidance.resolve(t0_solve, x0_solve, taem=taem)
+            wall = time.perf_counter() - c0
+            if case.clock == "measured":
+                period = max(wall, case.solve_floor)
+            n_period = max(1, int(round(period / dt)))
+            t_update.append(t_i)
+            solve_time.append(wall)
+            solve_ok.append(bool(sol.success))
+            if sol.success:
+                failed_in_row = 0
+                pending = (k0 + n_period, sol)
+            else:
+                failed_in_row += 1
+                failed_total += 1
+                if failed_in_row > case.max_failed_solves:
+                    stop, message = "solver_failures", f"{failed_in_row} consecutive failed re-solves ({sol.status})"
+                    break
+            next_start = k0 + n_period
+        # --- attitude loop until the next guidance event
+        events = [n_max - 1] if reached_at is None else [min(n_max - 1, k0 + 20)]
+        if pending is not None:
+            events.append(pending[0])
+        if next_start > k0:
+            events.append(next_start)
+        k1 = min(e for e in events if e > k0)
+        n = k1 - k0
+        t = (k0 + np.arange(n)) * dt
+        Tc, Tcd = _plan_commands(plan, t)
+        res = kernel.run(Tc, Tcd, out=rec[k0:])
+        done = res.n_done
+        seg = rec[k0:k0 + done]
+        # stop test (35) on the samples of this interval
+        ok35 = stop_test(seg[:, xs][:, 0], seg[:, xs][:, 3], seg[:, xs][:, 4], taem)
+        over = np.any(seg[:, ps] > (1.0 + case.path_tolerance) * limits, axis=1)
+        first35 = int(np.argmax(ok35)) if ok35.any() else None
+        firstover = int(np.argmax(over)) if over.any() else None
+        if firstover is not None and (first35 is None or firstover < first35):
+            stop_at, stop = k0 + firstover + 1, "path_violation"
+            q = seg[firstover, ps]
+            message = f"path quantities {q.tolist()} above (1 + {case.path_tolerance}) x limits {limits.tolist()}"
+            break
+        if first35 is not None and reached_at is None:
+            reached_at = k0 + first35
+        if reached_at is not None:
+            # (35) holds: the paper stops here; fly on to the h_f crossing (at most 2 s) to report it
+            below = np.flatnonzero(seg[:, xs][:, 0] <= taem[0])
+            if below.size or kernel.k - reached_at > int(2.0 / dt) or not res.ok:
+                stop_at = k0 + (int(below[0]) + 1 if below.size else done)
+                stop = "taem_reached"
+                break
+            continue
+        if not res.ok:
+            stop_at = k0 + done
+            stop = {"non-finite": "non_finite_state", "singularity": "singularity",
+                    "allocation failure": "allocation_failure", "below h_min": "taem_missed"}.get(res.reason, res.reason)
+            message = f"5 ms loop stopped: {res.reason} at t = {kernel.t:.3f} s"
+            break
+        if progress is not None:
+            progress(kernel.t, kernel.x[0])
+    n_rec = stop_at if stop_at is not None else kernel.k
+    raw = rec[:n_rec]
+    history = _history(case, raw, taem, stop, message, start, t_update, solve_time, solve_ok, jump_a, jump_s,
+                       failed_total, limits, retargeted, reached_at)
+    return history
+
+
+def _history(case, raw, taem, stop, message, start, t_update, solve_time, solve_ok, jump_a, jump_s,
+             failed_total, limits, retargeted, reached_at=None):
+    from rlv_igc.simulation.fastloop import RECORD_SLICES
+
+    every = case.record_every
+    R = {k: raw[:, s] for k, s in RECORD_SLICES.items()}
+    t = R["t"][:, 0]
+    x = R["x"]
+    names = ("h", "lon", "lat", "V", "gamma", "chi", "alpha", "beta", "sigma", "p", "q", "r")
+    ch = {n: x[::every, i] for i, n in enumerate(names)}
+    ch.update({"alpha_cmd": R["Theta_cmd"][::every, 0], "beta_cmd": R["Theta_cmd"][::every, 1],
+               "sigma_cmd": R["Theta_cmd"][::every, 2],
+               "p_cmd": R["omega_cmd"][::every, 0], "q_cmd": R["omega_cmd"][::every, 1],
+               "r_cmd": R["omega_cmd"][::every, 2], "M_cmd": R["M_cmd"][::every], "M": R["M"][::every],
+               "delta": R["delta"][::every], "heat_rate": R["path"][::every, 0],
+               "dynamic_pressure": R["path"][::every, 1], "load_factor": R["path"][::every, 2]})
+    updates = {"update_t": np.array(t_update), "solve_time": np.array(solve_time),
+               "solve_status": np.array(solve_ok, dtype=int),
+               "command_jump_alpha": np.array(jump_a), "command_jump_sigma": np.array(jump_s)}
+    hf, Vf, gf = taem
+    summary = {
+        "case": case.name, "seed": int(case.seed), "clock": case.clock, "preset": case.preset,
+        "inertia_error": float(case.inertia_error), "latency_compensation": bool(case.latency_compensation),
+        "retarget_time_s": None if case.retarget_time is None else float(case.retarget_time),
+        "retargeted": bool(retargeted),
+        "taem": {"h_ft": float(hf), "V_ftps": float(Vf), "gamma_deg": float(np.rad2deg(gf))},
+        "flight_time_s": float(t[reached_at]) if reached_at is not None and reached_at < t.size
+        else (float(t[-1] + case.dt) if t.size else 0.0), "stop_reason": stop, "message": message,
+        "wall_time_s": float(time.perf_counter() - start),
+        "meets_taem_tolerance": stop == "taem_reached",
+        "feedback_count": int(len(t_update)), "failed_solves": int(failed_total),
+    }
+    if t.size:
+        last = x[reached_at] if reached_at is not None and reached_at < len(x) else x[-1]
+        summary["terminal_error"] = {"at_stop": {"h_ft": float(abs(last[0] - hf)), "V_ftps": float(abs(last[3] - Vf)),
+                                                 "gamma_deg": float(np.rad2deg(abs(last[4] - gf)))}}
+        cr = _crossing(t, x, hf)
+        summary["terminal_error"]["at_h_f_crossing"] = None if cr is None else {
+            "t_s": float(cr[0]), "h_ft": float(abs(cr[1][0] - hf)), "V_ftps": float(abs(cr[1][3] - Vf)),
+            "gamma_deg": float(np.rad2deg(abs(cr[1][4] - gf)))}
+        st = np.array(solve_time) if solve_time else np.array([np.nan])
+        summary["solve_time_s"] = {"mean": float(np.mean(st)), "median": float(np.median(st)), "max": float(np.max(st))}
+        names3 = ("heat_rate", "dynamic_pressure", "load_factor")
+        summary["path_max"] = {n: float(np.max(R["path"][:, i])) for i, n in enumerate(names3)}
+        summary["path_limits"] = {n: float(limits[i]) for i, n in enumerate(names3)}
+        summary["max_deflection_deg"] = float(np.rad2deg(np.max(np.abs(R["delta"]))))
+        summary["max_command_jump_deg"] = {
+            "alpha": float(np.rad2deg(np.max(np.abs(jump_a)))) if jump_a else 0.0,
+            "sigma": float(np.rad2deg(np.max(np.abs(jump_s)))) if jump_s else 0.0}
+        late = t >= 20.0
+        err = x[:, [6, 7, 8]] - R["Theta_cmd"]
+        summary["max_tracking_error_deg"] = {
+            n: (float(np.rad2deg(np.max(np.abs(err[late, i])))) if late.any() else None)
+            for i, n in enumerate(("alpha", "beta", "sigma"))}
+    return History(t=t[::every], channels=ch, case=case, stop_reason=stop, message=message,
+                   wall_time_s=summary["wall_time_s"], meta={"seed": case.seed, "updates": updates,
+                                                              "summary": summary, "units": HISTORY_UNITS})

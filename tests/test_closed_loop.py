@@ -1,0 +1,101 @@
+"""The integrated closed loop (Fig. 1): stop reasons and failure paths on short flights, Cases 1 and 2 in full.
+
+Short flights (20-40 s) cover every stop reason that can be provoked
+cheaply; the full Case 1 / Case 2 flights with both inertia signs are the
+named flights the book and ``reproduce`` show (slow: ~15-30 s each).
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from rlv_igc.paper import REPORTED, STOP_TOLERANCE
+from rlv_igc.simulation import Disturbance, flight_case, named_flight, retarget_time
+from rlv_igc.simulation.closed_loop import fly, stop_test
+from rlv_igc.vehicle import load_vehicle
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    return load_vehicle()
+
+
+def _short(vehicle, t_final, **kw):
+    return fly(flight_case(1, vehicle=vehicle, t_final=t_final, **kw))
+
+
+def test_time_limit_keeps_the_data_and_tracks(vehicle):
+    h = _short(vehicle, 20.0)
+    s = h.meta["summary"]
+    assert h.stop_reason == "time_limit" and not s["meets_taem_tolerance"]
+    assert h.t.size == 4000 // 1 and h.t[-1] == pytest.approx(19.995)
+    assert s["feedback_count"] == 5                    # re-solves at t = 15, 16, ..., 19 s (Step 3 from t1 = 15 s)
+    np.testing.assert_allclose(h.meta["updates"]["update_t"], [15.0, 16.0, 17.0, 18.0, 19.0], atol=1e-9)
+    assert s["failed_solves"] == 0
+    assert all(np.all(np.isfinite(v)) for v in h.channels.values())
+    # commands are continuous across plan switches with latency compensation
+    assert s["max_command_jump_deg"]["alpha"] < 0.01 and s["max_command_jump_deg"]["sigma"] < 0.01
+    assert np.max(np.abs(np.rad2deg(h.alpha - h.alpha_cmd))[h.t > 5.0]) < 0.05
+    json.dumps(s, allow_nan=False)                     # strict JSON
+
+
+def test_without_latency_compensation_commands_jump(vehicle):
+    h = _short(vehicle, 20.0, latency_compensation=False)
+    j = h.meta["updates"]["command_jump_sigma"]
+    assert j.size == 4 and np.max(np.abs(j)) > 0.0     # each plan starts from the measured attitude at t_i
+
+
+def test_failed_resolves_keep_the_last_plan_and_stop_after_the_limit(vehicle):
+    h = _short(vehicle, 40.0, guidance_options={"ipopt.max_iter": 1}, max_failed_solves=3)
+    s = h.meta["summary"]
+    assert h.stop_reason == "solver_failures", h.message
+    assert s["failed_solves"] == 4 and s["feedback_count"] == 4
+    assert np.all(h.meta["updates"]["solve_status"] == 0)
+    assert h.meta["updates"]["command_jump_sigma"].size == 0       # no failed plan ever became active
+    assert h.t[-1] < 20.0 and np.all(np.isfinite(h.h))
+
+
+def test_non_finite_state_stops_with_its_reason(vehicle):
+    h = _short(vehicle, 20.0, disturbance=Disturbance(amplitude=1e300))
+    assert h.stop_reason == "non_finite_state", (h.stop_reason, h.message)
+
+
+def test_path_violation_stops_with_its_reason(vehicle):
+    truth = vehicle.replace(q_max=100.0)     # the flown vehicle's limit; the guidance plans for 400 psf
+    h = _short(vehicle, 20.0, truth_vehicle=truth)
+    assert h.stop_reason == "path_violation" and "above" in h.message
+    assert h.t.size >= 1 and np.all(np.isfinite(h.dynamic_pressure))
+
+
+def test_stop_test_35_at_its_boundaries():
+    hf, Vf, gf = 80000.0, 2500.0, np.deg2rad(-5.0)
+    tol_h, tol_V, tol_g = STOP_TOLERANCE["h"], STOP_TOLERANCE["V"], STOP_TOLERANCE["gamma"]
+    for dh, dV, dg, ok in [(0.99, 0.99, 0.99, True), (1.01, 0, 0, False), (0, 1.01, 0, False), (0, 0, 1.01, False),
+                           (-0.99, -0.99, -0.99, True)]:
+        assert bool(stop_test(hf + dh * tol_h, Vf + dV * tol_V, gf + dg * tol_g, "original")) is ok
+
+
+def test_retarget_time_is_seeded():
+    assert retarget_time(7) == retarget_time(7) and retarget_time(7) != retarget_time(8)
+    assert 100.0 < retarget_time(7) < 200.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["case1/+0.3", "case1/-0.3", "case2/+0.3", "case2/-0.3"])
+def test_cases_1_and_2_reach_taem_inside_35(name):
+    h = named_flight(name)
+    s = h.meta["summary"]
+    assert h.stop_reason == "taem_reached" and s["meets_taem_tolerance"], (h.stop_reason, h.message)
+    assert s["failed_solves"] == 0
+    # every path constraint at or below its limit in flight, every deflection within +-40 deg
+    for k, lim in s["path_limits"].items():
+        assert s["path_max"][k] <= lim, (k, s["path_max"][k], lim)
+    assert s["max_deflection_deg"] <= 40.0
+    # goal: at the h_f crossing, at most a tenth of the paper's Table 1 errors
+    te, pap = s["terminal_error"]["at_h_f_crossing"], REPORTED["terminal_error"]
+    assert te["V_ftps"] <= 0.1 * pap["V_ft_s"] and te["gamma_deg"] <= 0.1 * pap["gamma_deg"]
+    # command continuity with latency compensation
+    assert s["max_command_jump_deg"]["alpha"] < 0.01 and s["max_command_jump_deg"]["sigma"] < 0.01
+    if name.startswith("case2"):
+        assert s["retargeted"] and s["taem"]["V_ftps"] == 2000.0
