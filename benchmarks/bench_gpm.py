@@ -3,7 +3,10 @@
 Run:  .venv/bin/python benchmarks/bench_gpm.py  [--repeats 5]
 
 1. Cold solves with hp refinement (build + solve, all mesh iterations) of the
-   validation problems in ``rlv_igc.gpm.examples``; median of the repeats.
+   validation problems in ``rlv_igc.gpm.examples``; median of the repeats,
+   with the NLP build and IPOPT times summed over the mesh iterations (of
+   the last repeat). ``benchmarks/bench_peers.py`` compares Betts' shuttle
+   reentry with dymos and yapss.
 2. Receding-horizon re-solves of the brachistochrone and of Betts' shuttle
    reentry on one fixed mesh each (one NLP build): at t_k the "measured"
    state is the previous optimum at t_k plus a seeded perturbation, imposed
@@ -57,8 +60,8 @@ def cold_solves(repeats):
          {"guess": betts_guess(), "mesh": gpm.Mesh.uniform(10, 6)}),
     ]
     print("\n1. cold solves with hp refinement (tol 1e-6), median of", repeats)
-    print(f"{'problem':18s} {'wall s':>8s} {'mesh its':>8s} {'segs':>5s} {'n_var':>6s} "
-          f"{'ipopt its':>9s} {'cost':>14s}")
+    print(f"{'problem':18s} {'wall s':>8s} {'build s':>8s} {'ipopt s':>8s} {'mesh its':>8s} "
+          f"{'segs':>5s} {'n_var':>6s} {'ipopt its':>9s} {'cost':>14s}")
     for name, ocp, kw in cases:
         times, sol = [], None
         for _ in range(repeats):
@@ -66,7 +69,8 @@ def cold_solves(repeats):
             sol = gpm.solve(ocp, tol=1e-6, **kw)
             times.append(time.perf_counter() - start)
         h = sol.mesh_history
-        print(f"{name:18s} {statistics.median(times):8.3f} {len(h):8d} {h[-1]['segments']:5d} "
+        print(f"{name:18s} {statistics.median(times):8.3f} {sum(e['build_time'] for e in h):8.3f} "
+              f"{sum(e['wall_time'] for e in h):8.3f} {len(h):8d} {h[-1]['segments']:5d} "
               f"{h[-1]['n_var']:6d} {sum(e['iterations'] for e in h):9d} {sol.cost:14.8f}"
               f"  {'ok' if sol.success else sol.status}")
 
@@ -74,9 +78,9 @@ def cold_solves(repeats):
 def receding_horizon(name, ocp, mesh, p, steps, sigma, repeats, guess=None):
     """Re-solves at times ``steps`` from the previous optimum plus N(0, sigma) noise."""
     rng = np.random.default_rng(SEED)
-    start = time.perf_counter()
     tr = gpm.GaussPseudospectral(ocp, mesh)
-    build = time.perf_counter() - start
+    tr._solver_for(False)
+    build = tr.build_time  # NLP + cold IPOPT instance
     tr_same = gpm.GaussPseudospectral(
         ocp, mesh, warm_options={"ipopt.warm_start_same_structure": "yes"})
     ref = tr.solve(p=p, guess=guess, raise_on_failure=True)
@@ -141,10 +145,9 @@ def graph_comparison(ocp, mesh, guess, repeats):
     for graph, opts in (("SX", {}), ("MX", {}), ("MX", {"expand": True})):
         builds, per_it = [], []
         for _ in range(repeats):
-            start = time.perf_counter()
             tr = gpm.GaussPseudospectral(ocp, mesh, graph=graph, options=opts)
-            builds.append(time.perf_counter() - start)
             sol = tr.solve(guess=gpm.Guess.from_solution(guess))
+            builds.append(tr.build_time)  # NLP + the IPOPT instance (created on first solve)
             per_it.append(1e3 * sol.stats["wall_time"] / max(sol.stats["iterations"], 1))
         print(f"  {graph} {str(opts):18s} build {1e3 * statistics.median(builds):7.0f} ms   "
               f"{statistics.median(per_it):6.2f} ms per IPOPT iteration  "

@@ -9,8 +9,13 @@ from rlv_igc.gpm.transcription import GaussPseudospectral
 
 __all__ = ["solve", "REFINE_OPTIONS"]
 
-#: IPOPT options of the mesh iterations after the first (started from the
-#: interpolated previous solution); the user's ``options`` override them.
+#: IPOPT options of the cold solves of the mesh iterations (the first mesh
+#: iteration, and a later one whose multiplier warm start failed); the
+#: user's ``options`` override them. The adaptive barrier update cut the
+#: first-mesh IPOPT iterations of Betts' shuttle reentry from straight lines
+#: from 59 to 18 (4 x 4 mesh, q <= 70) and 28 to 17 (10 x 6, no limit), and
+#: those of the bench_gpm examples by 0-40 %, against IPOPT's monotone default,
+#: which remains the fallback if it fails.
 REFINE_OPTIONS = {"ipopt.mu_strategy": "adaptive"}
 
 
@@ -19,10 +24,15 @@ def solve(problem, *, mesh=None, guess=None, p=None, tol=1e-6, path_tol=None, re
           raise_on_failure=False):
     """Solve an optimal control problem by the GPM, refining the mesh.
 
-    Each mesh iteration builds a ``GaussPseudospectral`` NLP, solves it
-    (warm-started from the previous iteration's solution, interpolated, with
-    ``REFINE_OPTIONS``: the adaptive barrier update roughly halved the
-    IPOPT iterations of the later mesh iterations in benchmarks/bench_gpm.py),
+    Each mesh iteration builds a ``GaussPseudospectral`` NLP and solves it.
+    The first mesh iteration is a cold solve with ``REFINE_OPTIONS`` (retried
+    with IPOPT's defaults should it fail). Each later one starts from the
+    previous solution interpolated onto the new mesh, primal and multipliers
+    (``warm_start_multipliers="interpolate"``, ``WARM_OPTIONS``): on Betts'
+    shuttle reentry this cut the IPOPT iterations of the later mesh
+    iterations from 48 to 8 without and from 51 to 24 with the heat-rate
+    limit; should it fail, the mesh iteration is re-solved from the primal
+    guess alone with ``REFINE_OPTIONS``. Each mesh iteration then
     estimates the segment errors and applies the ph rule of
     ``refine_mesh`` until every segment error is at most ``tol`` (and,
     with ``path_tol``, the path constraints between the nodes exceed their
@@ -91,11 +101,25 @@ def solve(problem, *, mesh=None, guess=None, p=None, tol=1e-6, path_tol=None, re
     mesh = Mesh.uniform(4, 4) if mesh is None else mesh
     history, sol, current = [], None, guess
     for it in range(int(max_mesh_iterations)):
-        opts = dict(options or {})
-        if it:  # warm-started from the previous mesh: adaptive barrier update
-            opts = {**REFINE_OPTIONS, **opts}
-        tr = GaussPseudospectral(problem, mesh, options=opts, graph=graph)
-        sol = tr.solve(p=p, guess=current)
+        # cold solves use REFINE_OPTIONS (the user's options override them)
+        tr = GaussPseudospectral(problem, mesh, options={**REFINE_OPTIONS, **(options or {})},
+                                 warm_options=options, graph=graph)
+        attempts = [lambda: tr.solve(p=p, guess=current)]
+        if it:  # first from the previous mesh's primal and multipliers
+            attempts.insert(0, lambda: tr.solve(p=p, guess=current,
+                                                warm_start_multipliers="interpolate"))
+        else:   # last resort: IPOPT's default (monotone) barrier update
+            attempts.append(lambda: _fresh(problem, mesh, options, graph, tr).solve(p=p, guess=current))
+        its, wall = 0, 0.0
+        for k, attempt in enumerate(attempts):
+            sol = attempt()
+            if sol.success or k == len(attempts) - 1:
+                break
+            its += max(sol.stats["iterations"], 0)  # charged to the one that counts
+            wall += sol.stats["wall_time"]
+        if k:
+            sol.stats["iterations"] = max(sol.stats["iterations"], 0) + its
+            sol.stats["wall_time"] += wall
         errors = estimate_errors(sol) if sol.success else np.full(mesh.n_segments, np.inf)
         viol = None
         if check_path:
@@ -106,7 +130,8 @@ def solve(problem, *, mesh=None, guess=None, p=None, tol=1e-6, path_tol=None, re
             "max_path_violation": float(np.max(viol)) if check_path else None,
             "n_var": tr.n_var, "n_con": tr.n_con,
             "iterations": sol.stats["iterations"], "wall_time": sol.stats["wall_time"],
-            "build_time": tr.build_time, "status": sol.status})
+            "build_time": tr.build_time + getattr(tr, "_fallback_build", 0.0),
+            "status": sol.status})
         sol.segment_errors = errors
         sol.segment_path_violations = viol
         if not sol.success or not refine or _met(history[-1], tol, path_tol, check_path):
@@ -127,6 +152,15 @@ def solve(problem, *, mesh=None, guess=None, p=None, tol=1e-6, path_tol=None, re
     if raise_on_failure:
         sol.raise_on_failure()
     return sol
+
+
+def _fresh(problem, mesh, options, graph, tr):
+    """A transcription with the user's options only; its build time is
+    charged to ``tr`` (``_fallback_build``)."""
+    new = GaussPseudospectral(problem, mesh, options=options, graph=graph)
+    new._solver_for(False)
+    tr._fallback_build = new.build_time
+    return new
 
 
 def _met(record, tol, path_tol, check_path):

@@ -11,7 +11,7 @@ point ``tau = 1`` closes the grid; break points are shared by neighbours.
 import numpy as np
 
 from rlv_igc.errors import DimensionError
-from rlv_igc.gpm.nodes import differentiation_matrix, interpolation_matrix, lg_nodes
+from rlv_igc.gpm.nodes import differentiation_matrix, lg_interpolation_matrix, lg_nodes
 
 __all__ = ["Mesh"]
 
@@ -122,7 +122,7 @@ class Mesh:
         return {"tau": tau, "w": w, "D": differentiation_matrix(n),
                 "nodes": np.arange(i, i + n + 1), "end": int(self.start[s + 1]),
                 "half": 0.5 * (self.breaks[s + 1] - self.breaks[s]),
-                "ends": interpolation_matrix(tau, [-1.0, 1.0])}
+                "ends": lg_interpolation_matrix(n, "lg", [-1.0, 1.0])}
 
     def segment_of(self, tau):
         """Index of the segment holding each global tau (clipped to the mesh)."""

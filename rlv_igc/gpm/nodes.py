@@ -21,7 +21,7 @@ import numpy as np
 
 __all__ = [
     "lg_nodes", "barycentric_weights", "interpolation_matrix",
-    "differentiation_matrix", "integration_matrix",
+    "differentiation_matrix", "integration_matrix", "lg_interpolation_matrix",
 ]
 
 
@@ -109,8 +109,40 @@ def interpolation_matrix(support, points):
     0.25
     """
     s = _check_points(support, "support")
-    x = np.atleast_1d(np.asarray(points, dtype=float)).ravel()
+    return _barycentric_matrix(s, barycentric_weights(s), points)
+
+
+def lg_interpolation_matrix(n, kind, points):
+    """``interpolation_matrix`` on a degree-n segment's support, cached by n.
+
+    ``kind`` "lg": the n LG points; "state": ``[-1, LG points]``;
+    "costate": ``[-1, LG points, 1]``.
+
+    Examples
+    --------
+    >>> tau, _ = lg_nodes(3)
+    >>> bool(np.allclose(lg_interpolation_matrix(3, "state", [0.3]),
+    ...                  interpolation_matrix(np.concatenate(([-1.0], tau)), [0.3])))
+    True
+    """
+    s, b = _lg_support(_check_count(n, "n"), kind)
+    return _barycentric_matrix(s, b, points)
+
+
+@lru_cache(maxsize=768)
+def _lg_support(n, kind):
+    tau, _ = _lg_cached(n)
+    s = {"lg": tau, "state": np.concatenate(([-1.0], tau)),
+         "costate": np.concatenate(([-1.0], tau, [1.0]))}[kind]
     b = barycentric_weights(s)
+    s.setflags(write=False)
+    b.setflags(write=False)
+    return s, b
+
+
+def _barycentric_matrix(s, b, points):
+    """The interpolation matrix for support s with barycentric weights b."""
+    x = np.atleast_1d(np.asarray(points, dtype=float)).ravel()
     d = x[:, None] - s[None, :]
     # a point within 1e-300 of a support point takes its value: b / d would
     # overflow (|b| <= 1), and the snap is far below round-off

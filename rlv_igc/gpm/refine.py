@@ -33,6 +33,7 @@ optimal control", Optim. Control Appl. Meth. 36(4), 398-421, 2015.
 """
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
@@ -65,31 +66,52 @@ def estimate_errors(solution):
     True
     """
     pr, m, sol = solution.problem, solution.mesh, solution
-    errors = np.empty(m.n_segments)
+    # the state and control interpolated to the N + 1 LG points of every
+    # segment, then the dynamics at all of them in one mapped call
+    xs, xm, um, tm = [], [], [], []
     for s in range(m.n_segments):
-        d = m.segment_data(s)
-        n = d["D"].shape[0]
-        i = int(d["nodes"][0])
-        tau_m, _ = lg_nodes(n + 1)
-        support = np.concatenate(([-1.0], d["tau"]))
-        xs = sol.x[:, i:i + n + 1]
-        us = sol.u[:, i + 1:i + n + 1]
-        xm = xs @ interpolation_matrix(support, tau_m).T
-        um = us @ interpolation_matrix(d["tau"], tau_m).T
-        um = np.clip(um, pr.u_bounds[0][:, None], pr.u_bounds[1][:, None])
-        tg = m.to_global(s, tau_m)
-        tm = sol.t0 + 0.5 * (tg + 1.0) * (sol.tf - sol.t0)
-        k = n + 1
-        f = np.array(pr.mapped("dynamics", k)(xm, um, tm[None, :], np.tile(sol.p[:, None], (1, k))))
-        h = 0.5 * (sol.tf - sol.t0) * d["half"]
-        upper = np.concatenate((tau_m, [1.0]))
-        xhat = xs[:, :1] + h * f @ integration_matrix(tau_m, upper).T
-        xpoly = xs @ interpolation_matrix(support, upper).T
-        scaled = (xs - pr.x_shift[:, None]) / pr.x_scale[:, None]
+        n, i = int(m.degrees[s]), int(m.start[s])
+        tau_m, x_m, u_m, _, _ = _error_matrices(n)
+        xs.append(sol.x[:, i:i + n + 1])
+        xm.append(xs[-1] @ x_m.T)
+        um.append(sol.u[:, i + 1:i + n + 1] @ u_m.T)
+        tm.append(sol.t0 + 0.5 * (m.to_global(s, tau_m) + 1.0) * (sol.tf - sol.t0))
+    k = sum(t.size for t in tm)
+    um = np.clip(np.concatenate(um, axis=1), pr.u_bounds[0][:, None], pr.u_bounds[1][:, None])
+    f_all = np.array(pr.mapped("dynamics", k)(np.concatenate(xm, axis=1), um,
+                                              np.concatenate(tm)[None, :],
+                                              np.tile(sol.p[:, None], (1, k))))
+    errors = np.empty(m.n_segments)
+    col = 0
+    for s in range(m.n_segments):
+        n = int(m.degrees[s])
+        _, _, _, q_m, x_up = _error_matrices(n)
+        f = f_all[:, col:col + n + 1]
+        col += n + 1
+        h = 0.5 * (sol.tf - sol.t0) * m.segment_data(s)["half"]
+        xhat = xs[s][:, :1] + h * f @ q_m.T
+        xpoly = xs[s] @ x_up.T
+        scaled = (xs[s] - pr.x_shift[:, None]) / pr.x_scale[:, None]
         denom = 1.0 + np.max(np.abs(scaled), axis=1)
         err = np.abs(xhat - xpoly) / pr.x_scale[:, None] / denom[:, None]
         errors[s] = float(np.max(err)) if np.all(np.isfinite(err)) else np.inf
     return errors
+
+
+@lru_cache(maxsize=64)
+def _error_matrices(n):
+    """The degree-n matrices of ``estimate_errors``, computed once (read-only):
+    the M = n + 1 LG points, state and control interpolation to them, the
+    integration matrix from -1 to them and to +1, state interpolation to them and +1."""
+    tau, _ = lg_nodes(n)
+    tau_m, _ = lg_nodes(n + 1)
+    support = np.concatenate(([-1.0], tau))
+    upper = np.concatenate((tau_m, [1.0]))
+    out = (tau_m, interpolation_matrix(support, tau_m), interpolation_matrix(tau, tau_m),
+           integration_matrix(tau_m, upper), interpolation_matrix(support, upper))
+    for a in out:
+        a.setflags(write=False)
+    return out
 
 
 def path_violations(solution, *, n_check=None):

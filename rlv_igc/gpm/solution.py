@@ -19,7 +19,7 @@ using pseudospectral methods", Automatica 46(11), 1843-1851, 2010.
 import numpy as np
 
 from rlv_igc.errors import ConvergenceError
-from rlv_igc.gpm.nodes import interpolation_matrix, lg_nodes
+from rlv_igc.gpm.nodes import lg_interpolation_matrix
 
 __all__ = ["Solution"]
 
@@ -129,11 +129,9 @@ class Solution:
         for s in np.unique(seg):
             sel = seg == s
             n = int(self.mesh.degrees[s])
-            tau, _ = lg_nodes(n)
             i = int(self.mesh.start[s])
-            support = np.concatenate(([-1.0], tau))
-            x[:, sel] = self.x[:, i:i + n + 1] @ interpolation_matrix(support, loc[sel]).T
-            u[:, sel] = self.u[:, i + 1:i + n + 1] @ interpolation_matrix(tau, loc[sel]).T
+            x[:, sel] = self.x[:, i:i + n + 1] @ lg_interpolation_matrix(n, "state", loc[sel]).T
+            u[:, sel] = self.u[:, i + 1:i + n + 1] @ lg_interpolation_matrix(n, "lg", loc[sel]).T
         lb, ub = self.problem.u_bounds
         return x, np.clip(u, lb[:, None], ub[:, None])
 
@@ -149,12 +147,10 @@ class Solution:
         for s in np.unique(seg):
             sel = seg == s
             n = int(self.mesh.degrees[s])
-            tau, _ = lg_nodes(n)
             i = int(self.mesh.start[s])
-            support = np.concatenate(([-1.0], tau, [1.0]))
             vals = np.concatenate((self.costate[:, i:i + n + 1],
                                    self._segment_end_costate(s)[:, None]), axis=1)
-            lam[:, sel] = vals @ interpolation_matrix(support, loc[sel]).T
+            lam[:, sel] = vals @ lg_interpolation_matrix(n, "costate", loc[sel]).T
         return lam
 
     def _segment_end_costate(self, s):

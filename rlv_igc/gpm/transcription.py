@@ -8,9 +8,53 @@ For segment k with N LG points and ``h = (tf - t0)/2 * (b_{k+1} - b_k)/2``
     J = phi(X_0, t0, X_f, tf) + sum_k h sum_i w_i L(X_i, U_i, t_i).
 
 Neighbouring segments share their break-point state, which enforces
-continuity. The NLP is built once per mesh as a casadi SX graph with exact
-first and second derivatives; p is an NLP parameter and every bound is a
-run-time argument, so a re-solve rebuilds nothing.
+continuity. p is an NLP parameter and every bound is a run-time argument,
+so a re-solve rebuilds nothing.
+
+How the NLP is built (issue 13)
+-------------------------------
+Everything nonlinear in the GPM happens at one LG point at a time: F_i =
+h f(x_i, u_i, t_i, p) / x_scale, the path constraints G_i and the Lagrange
+term w_i h L_i, functions of ``z_i = [t0, tf, x_i, u_i]`` only (``t_i`` and
+h are linear in t0, tf). The rest is linear with constant coefficients: the
+D matrices, the quadrature weights, the end-point differences. So:
+
+* once per problem (``_node_functions``, ``_boundary_functions``, cached on
+  the problem object and reused by every mesh, mesh iteration and
+  transcription): SX casadi Functions of one LG point -- values, cost, the
+  exact Jacobian nonzeros, the cost gradient, and the upper-triangle
+  nonzeros of the Hessian of ``sigma J + mu1' (-F) + mu2' (-w F) + nu' G`` --
+  and the same for the events and the Mayer cost; a few ms in all;
+* per mesh (``_build``): numpy index arithmetic gives, for every nonzero of
+  the NLP's gradient, constraint Jacobian and Lagrangian Hessian, its
+  position and its source (a nonzero of one LG point's function, or a
+  constant); the outer casadi graph is MX: one ``map`` call of each node
+  function over all LG points, one product with D per collocation degree,
+  and gathers. Entries with a single source are gathered, the few shared
+  ones (the t0/tf columns of the quadrature rows, the (t0, tf) block of the
+  Hessian, D's diagonal) are summed by one small constant sparse matrix.
+  These are handed to ``nlpsol`` as ``grad_f``, ``jac_g`` and
+  ``hess_lag``, so casadi differentiates nothing at build time.
+
+Exact derivatives and sparsity are those of the former monolithic SX graph
+(``tests/test_gpm_derivatives.py`` compares them with casadi's own AD).
+Measured on one core of an "Intel(R) Xeon(R) Processor" (2 shared cores):
+Betts' shuttle reentry with q <= 70, 22 segments, 1372 variables, from the
+straight-line guess: NLP + IPOPT construction 1.02 s -> 0.042 s CPU, the 44
+IPOPT iterations 0.50 s -> 0.44 s; per call g 0.22 -> 0.21 ms, Jacobian 0.56
+-> 0.62 ms, Hessian 0.78 -> 0.54 ms (casadi's t_proc_*). The build costs
+about 10 us per NLP variable (mostly casadi's conversion of index lists and
+its Jacobian-sparsity pass over g in ``nlpsol``), independent of the degrees.
+
+Alternatives measured and not kept: the issue's one SX Function per
+collocation degree (defects, quadrature, path of a whole segment, mapped over
+the segments of that degree) costs a symbolic segment Hessian per degree
+(~35 ms each; hp meshes use up to ten degrees: 0.43 s of build for the whole
+q <= 70 solve against 0.13 s with node functions); the same mapped MX graph
+differentiated by casadi's MX AD (``graph="MX"`` here, kept as an independent
+reference) builds 5-7 times slower (the 2-mesh Step-1 solve of
+``rlv_igc.guidance.solve_offline``: 0.40-0.48 s of build against 0.07 s) and
+evaluates the Jacobian 13-16 times slower.
 
 References
 ----------
@@ -22,10 +66,12 @@ import time
 
 import casadi as ca
 import numpy as np
+from scipy import sparse
 
 from rlv_igc.errors import DimensionError
 from rlv_igc.gpm.guess import Guess
 from rlv_igc.gpm.mesh import Mesh
+from rlv_igc.gpm.nodes import differentiation_matrix, lg_nodes
 from rlv_igc.gpm.problem import OptimalControlProblem, _bounds, _intersect
 from rlv_igc.gpm.solution import Solution
 
@@ -74,18 +120,21 @@ class GaussPseudospectral:
         Options merged over ``options`` and ``WARM_OPTIONS`` for the
         multiplier warm-start solver (built lazily on first use).
     graph : {"SX", "MX"}, optional
-        casadi expression graph. "SX" (default) evaluates fastest; "MX"
-        builds about 5x faster but evaluates about 2x slower per IPOPT
-        iteration (Betts' shuttle, 732 variables: build 0.16 s vs 0.8 s,
-        14 vs 6 ms per iteration) -- for one-off solves of large meshes.
-        ``options={"expand": True}`` with "MX" gives SX speed and build time.
+        Derivatives handed to IPOPT. "SX" (default): assembled from the SX
+        node functions (module docstring): fastest to build and to evaluate.
+        "MX": the same NLP expression, differentiated by casadi's MX AD when
+        the solver is built -- an independent reference, slower on both
+        counts (Betts' shuttle, 1372 variables: Jacobian 10-22 ms against
+        0.6-1.7 ms per call, at various loads of the machine).
 
     Attributes
     ----------
     n_var, n_con : int
         NLP size.
     build_time : float
-        Wall time of the NLP and solver construction, s.
+        Wall time of the NLP construction and of the IPOPT instances created
+        so far (the cold one on the first cold solve, the multiplier
+        warm-start one on the first warm solve), s.
 
     Examples
     --------
@@ -115,61 +164,165 @@ class GaussPseudospectral:
         self.warm_options = {**self.options, **WARM_OPTIONS, **(warm_options or {})}
         start = time.perf_counter()
         self._build()
-        self._solver = ca.nlpsol("gpm", "ipopt", self._nlp, self.options)
-        self._warm_solver = None
+        self._solvers = {}  # IPOPT instances, created on first use (_solver_for)
         self._default_bounds = self._bound_vectors(None)
         self.build_time = time.perf_counter() - start
 
     # ------------------------------------------------------------------ build
     def _build(self):
+        """The NLP from the node functions by index arithmetic (module docstring)."""
         pr, m = self.problem, self.mesh
-        nx, nu, npts, nlg = pr.n_x, pr.n_u, m.n_points, m.n_lg
-        sym = getattr(ca, self.graph).sym
-        t0s, tfs = sym("t0"), sym("tf")
-        xs, us = sym("X", nx, npts), sym("U", nu, nlg)
-        p = sym("p", pr.n_p)
-        w = ca.vertcat(t0s, tfs, ca.vec(xs), ca.vec(us))
-        t0, tf = pr.t_scale * t0s, pr.t_scale * tfs
-        x = ca.diag(ca.DM(pr.x_scale)) @ xs + ca.repmat(ca.DM(pr.x_shift), 1, npts)
-        u = ca.diag(ca.DM(pr.u_scale)) @ us + ca.repmat(ca.DM(pr.u_shift), 1, nlg)
-        lg = np.flatnonzero(m.is_lg)
-        t_lg = t0 + ca.DM(0.5 * (m.tau[lg] + 1.0)).T * (tf - t0)
-        x_lg = x[:, lg.tolist()]
-        pp = ca.repmat(p, 1, nlg)
-        f = pr.dynamics_function.map(nlg)(x_lg, u, t_lg, pp)
-        f_scaled = ca.diag(ca.DM(1.0 / pr.x_scale)) @ f
-        lag = pr.lagrange_function.map(nlg)(x_lg, u, t_lg, pp)
-        g, j_int, self._defect, self._quad = [], 0, [], []
-        row, col = 0, 0
-        for s in range(m.n_segments):
-            d = m.segment_data(s)
-            n = d["D"].shape[0]
-            h = 0.5 * (tf - t0) * d["half"]
-            cols = list(range(col, col + n))
-            defect = xs[:, d["nodes"].tolist()] @ ca.DM(d["D"]).T - h * f_scaled[:, cols]
-            quad = (xs[:, d["end"]] - xs[:, int(d["nodes"][0])]
-                    - h * (f_scaled[:, cols] @ ca.DM(d["w"])))
-            g += [ca.vec(defect), quad]
-            self._defect.append(slice(row, row + nx * n))
-            self._quad.append(slice(row + nx * n, row + nx * (n + 1)))
-            row += nx * (n + 1)
-            j_int = j_int + h * (lag[:, cols] @ ca.DM(d["w"]))
-            col += n
-        self._path = slice(row, row + pr.n_g * nlg)
-        if pr.n_g:
-            gp = pr.path_function.map(nlg)(x_lg, u, t_lg, pp)
-            g.append(ca.vec(ca.diag(ca.DM(1.0 / pr.path_scale)) @ gp))
-        row += pr.n_g * nlg
-        self._event = slice(row, row + pr.n_e)
-        if pr.n_e:
-            e = pr.event_function(x[:, 0], t0, x[:, -1], tf, p)
-            g.append(e / ca.DM(pr.event_scale))
-        g.append(tfs - t0s)  # tf >= t0
-        phi = pr.mayer_function(x[:, 0], t0, x[:, -1], tf, p)
-        self._nlp = {"x": w, "p": p, "f": (phi + j_int) / pr.cost_scale, "g": ca.vertcat(*g)}
-        self.n_var, self.n_con = int(w.numel()), int(self._nlp["g"].numel())
+        nx, nu, ng, npts, nlg, ns = pr.n_x, pr.n_u, pr.n_g, m.n_points, m.n_lg, m.n_segments
+        n_var = 2 + nx * npts + nu * nlg
+        w = ca.MX.sym("w", n_var)
+        p = ca.MX.sym("p", pr.n_p)
+        nf, bf = _node_functions(pr), _boundary_functions(pr)
+        deg, cx = m.degrees, np.arange(nx)
+        seg = np.repeat(np.arange(ns), deg)                    # segment of each LG point l
+        first = np.concatenate(([0], np.cumsum(deg)))          # first LG point of each segment
+        loc = np.arange(nlg) - first[seg]                      # index of l in its segment
+        lg = m.start[seg] + 1 + loc                            # node index of l
         self._lg = lg
-        self._post = ca.Function("post", [w, p], [x, u, ca.vertcat(t0, tf), phi + j_int])
+        # constraint rows: per segment [defects (nx n), quadrature (nx)], path, boundary
+        row0 = nx * (first[:-1] + np.arange(ns))
+        n_dyn = nx * (nlg + ns)
+        drow = row0[seg][:, None] + nx * loc[:, None] + cx      # (nlg, nx) defect rows
+        qrow = (row0 + nx * deg)[:, None] + cx                  # (ns, nx) quadrature rows
+        self._defect = [slice(int(r), int(r + nx * n)) for r, n in zip(row0, deg)]
+        self._quad = [slice(int(r + nx * n), int(r + nx * (n + 1))) for r, n in zip(row0, deg)]
+        self._path = slice(n_dyn, n_dyn + ng * nlg)
+        row_b = n_dyn + ng * nlg
+        self._event = slice(row_b, row_b + pr.n_e)
+        n_con = row_b + bf.n_c
+        self.n_var, self.n_con = int(n_var), int(n_con)
+        col_x = 2 + nx * np.arange(npts)[:, None] + cx         # (npts, nx) columns of X
+        # node variables z_l = [t0s, tfs, X[:, lg[l]], U[:, l]], data [half, tau, w]
+        idx = np.vstack((np.zeros((1, nlg), np.int64), np.ones((1, nlg), np.int64), col_x[lg].T,
+                         2 + nx * npts + nu * np.arange(nlg) + np.arange(nu)[:, None]))
+        wq = np.empty(nlg)
+        lin_parts, lin_rows = [], []            # sum_k D_jk X_k of the defects, by degree
+        c_rows, c_cols, c_vals = [], [], []     # its constant Jacobian entries
+        for n in np.unique(deg):
+            segs = np.flatnonzero(deg == n)
+            sel = np.flatnonzero(deg[seg] == n)
+            tau_n, w_n = lg_nodes(int(n))
+            d_n = differentiation_matrix(int(n))
+            wq[sel] = w_n[loc[sel]]
+            pts = m.start[segs][:, None] + np.arange(n + 1)     # (k, n + 1) support nodes
+            xs = ca.reshape(w[col_x[pts].transpose(0, 2, 1).reshape(-1, n + 1)
+                              .ravel(order="F").tolist()], nx * segs.size, int(n + 1))
+            lin_parts.append(ca.vec(ca.mtimes(xs, ca.DM(d_n.T))))
+            # entry (j*nx + i, c) of xs @ D.T is the defect of segment segs[j], node c, state i
+            lin_rows.append((row0[segs][None, :, None] + nx * np.arange(n)[:, None, None]
+                             + cx[None, None, :]).ravel())
+            pl = m.start[seg[sel]][:, None] + np.arange(n + 1)  # (L, n + 1)
+            c_rows.append(np.broadcast_to(drow[sel][:, None, :], (sel.size, n + 1, nx)).ravel())
+            c_cols.append(col_x[pl].ravel())
+            c_vals.append(np.broadcast_to(d_n[loc[sel]][:, :, None], (sel.size, n + 1, nx)).ravel())
+        ends, starts = col_x[m.start[1:]], col_x[m.start[:-1]]  # (ns, nx) quadrature X_end - X_0
+        lin_parts.append(w[ends.ravel().tolist()] - w[starts.ravel().tolist()])
+        lin_rows.append(qrow.ravel())
+        c_rows += [qrow.ravel(), qrow.ravel()]
+        c_cols += [ends.ravel(), starts.ravel()]
+        c_vals += [np.ones(nx * ns), -np.ones(nx * ns)]
+        lin_rows = np.concatenate(lin_rows)
+        perm = np.empty(n_dyn, np.int64)
+        perm[lin_rows] = np.arange(n_dyn)
+        g_lin = ca.vertcat(*lin_parts)[perm.tolist()]
+        half = 0.5 * np.diff(m.breaks)
+        dat = ca.DM(np.vstack((half[seg], m.tau[lg], wq)).tolist())
+        ib = np.concatenate(([0, 1], col_x[0], col_x[-1]))
+        z = ca.reshape(w[idx.ravel(order="F").tolist()], nf.n_z, nlg)
+        zb = w[ib.tolist()]
+
+        # node blocks: B1 = -F enters the defects, B2 = -w F the quadratures, G the path rows
+        b1, b2, gv = nf.val.map(nlg)(z, p, dat)
+        ce = bf.val(zb, p)
+        tgt = np.concatenate((drow.ravel(), qrow[seg].ravel()))
+        g_node = _combine(n_dyn, tgt, np.arange(2 * nx * nlg), np.ones(2 * nx * nlg),
+                          ca.vertcat(ca.vec(b1), ca.vec(b2)))
+        g = ca.vertcat(g_lin + g_node, ca.vec(gv), ce)
+        f = ca.MX(ca.DM.zeros(1, 1))  # dense, as nlpsol requires
+        if nf.has_cost:
+            f = f + ca.sum2(nf.cost.map(nlg)(z, p, dat))
+        if bf.has_cost:
+            f = f + bf.cost(zb, p)
+        self._nlp = {"x": w, "p": p, "f": f, "g": g}
+        self._cost = ca.Function("gpm_cost", [w, p], [pr.cost_scale * f])
+        self._derivatives = {}
+        if self.graph == "MX":  # casadi's own AD through the MX graph
+            return
+
+        # exact sparse derivatives: node and boundary nonzeros gathered (and the
+        # few shared entries summed) into the NLP's sparse Jacobian and Hessian
+        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", n_con)
+        jnz = nf.jac.map(nlg)(z, p, dat)
+        jbz = bf.jac(zb, p)
+        jr, jc = nf.jac_rc
+        nj = jr.size
+        l_ = np.arange(nlg)[:, None]
+        rows_node = np.where(jr < nx, drow[l_, np.minimum(jr, nx - 1)],
+                             np.where(jr < 2 * nx, qrow[seg[:, None], np.clip(jr - nx, 0, nx - 1)],
+                                      n_dyn + ng * l_ + (jr - 2 * nx)))
+        rows = np.concatenate((rows_node.ravel(), row_b + bf.jac_rc[0], *c_rows))
+        cols = np.concatenate((idx[jc[None, :], l_].ravel(), ib[bf.jac_rc[1]], *c_cols))
+        n_src = nj * nlg + bf.jac_rc[0].size
+        srcs = np.concatenate((np.arange(n_src), np.full(rows.size - n_src, -1)))
+        coef = np.concatenate((np.ones(n_src), *c_vals))
+        jac = _assemble((n_con, n_var), rows, cols, srcs, coef,
+                        ca.vertcat(ca.vec(jnz), jbz))
+        fg, gi, gv_ = ca.MX(ca.DM.zeros(1, 1)), [np.zeros(0, np.int64)], [ca.MX(0, 1)]
+        if nf.has_cost:
+            jv, gnz = nf.grad.map(nlg)(z, p, dat)
+            fg = fg + ca.sum2(jv)
+            gi.append(idx[nf.grad_i[None, :], l_].ravel())
+            gv_.append(ca.vec(gnz))
+        if bf.has_cost:
+            jb, gbz = bf.grad(zb, p)
+            fg = fg + jb
+            gi.append(ib[bf.grad_i])
+            gv_.append(gbz)
+        gi = np.concatenate(gi)
+        grad = _assemble((n_var, 1), gi, np.zeros(gi.size, np.int64), np.arange(gi.size),
+                         np.ones(gi.size), ca.vertcat(*gv_))
+        mu1 = ca.reshape(lam_g[drow.ravel().tolist()], nx, nlg)
+        mu2 = ca.reshape(lam_g[qrow[seg].ravel().tolist()], nx, nlg)
+        nu_g = ca.reshape(lam_g[n_dyn:row_b], ng, nlg)
+        hnz = nf.hess.map(nlg)(z, p, dat, lam_f, mu1, mu2, nu_g)
+        hbz = bf.hess(zb, p, lam_f, lam_g[row_b:])
+        hr, hc = nf.hess_rc
+        r = np.concatenate((idx[hr[None, :], l_].ravel(), ib[bf.hess_rc[0]]))
+        c = np.concatenate((idx[hc[None, :], l_].ravel(), ib[bf.hess_rc[1]]))
+        hess = _assemble((n_var, n_var), np.minimum(r, c), np.maximum(r, c), np.arange(r.size),
+                         np.ones(r.size), ca.vertcat(ca.vec(hnz), hbz))
+        self._derivatives = {
+            "grad_f": ca.Function("gpm_grad_f", [w, p], [fg, ca.densify(grad)]),
+            "jac_g": ca.Function("gpm_jac_g", [w, p], [g, jac]),
+            "hess_lag": ca.Function("gpm_hess_l", [w, p, lam_f, lam_g], [hess])}
+
+    def _solver_for(self, warm):
+        """The cold (or multiplier warm-start) IPOPT instance, created on first
+        use; its construction time is added to ``build_time``."""
+        if warm not in self._solvers:
+            start = time.perf_counter()
+            name, opts = ("gpm_warm", self.warm_options) if warm else ("gpm", self.options)
+            self._solvers[warm] = ca.nlpsol(name, "ipopt", self._nlp, {**self._derivatives, **opts})
+            self.build_time += time.perf_counter() - start
+        return self._solvers[warm]
+
+    @property
+    def _solver(self):
+        return self._solver_for(False)
+
+    def _unpack(self, w):
+        """Unscaled x (all nodes), u (LG points) and (t0, tf) of an NLP vector."""
+        pr, m = self.problem, self.mesh
+        nx = pr.n_x
+        xs = w[2:2 + nx * m.n_points].reshape(m.n_points, nx).T
+        us = w[2 + nx * m.n_points:].reshape(m.n_lg, pr.n_u).T
+        x = pr.x_scale[:, None] * xs + pr.x_shift[:, None]
+        u = pr.u_scale[:, None] * us + pr.u_shift[:, None]
+        return x, u, pr.t_scale * w[0], pr.t_scale * w[1]
 
     # ----------------------------------------------------------------- bounds
     def _bound_vectors(self, overrides):
@@ -240,7 +393,7 @@ class GaussPseudospectral:
             Initial guess. A ``Solution`` of this same transcription is used
             exactly (its raw NLP vector); anything else is interpolated onto
             this mesh. Default: straight lines between the bound midpoints.
-        warm_start_multipliers : bool, optional
+        warm_start_multipliers : bool or "interpolate", optional
             Also pass the guess solution's multipliers (lam_x0, lam_g0) to a
             second IPOPT instance with ``warm_start_init_point=yes``. Only
             possible when the guess comes from a solution of a transcription
@@ -249,6 +402,10 @@ class GaussPseudospectral:
             is shifted to the new window, the multipliers are reused node by
             node (not shifted): a good start when the shift is small against
             the node spacing, as in receding-horizon re-solves.
+            ``"interpolate"``: as True, and a solution of the same problem on
+            *another* mesh gives multipliers too, mapped onto this mesh
+            (``_interpolated_multipliers``): what ``solve`` does between mesh
+            iterations.
         bounds : dict, optional
             Run-time bound overrides, keys among ``x, u, x0, xf, t0, tf, path,
             event``, each a pair (lb, ub) shaped as in the problem.
@@ -284,12 +441,14 @@ class GaussPseudospectral:
         args = {"x0": w0, "p": p, "lbx": lbw, "ubx": ubw, "lbg": lbg, "ubg": ubg}
         use_warm = bool(warm_start_multipliers) and same
         if use_warm:
-            if self._warm_solver is None:
-                self._warm_solver = ca.nlpsol("gpm_warm", "ipopt", self._nlp, self.warm_options)
-            solver = self._warm_solver
             args["lam_x0"], args["lam_g0"] = src.nlp["lam_x"], src.nlp["lam_g"]
-        else:
-            solver = self._solver
+        elif (isinstance(warm_start_multipliers, str) and warm_start_multipliers == "interpolate"
+              and isinstance(src, Solution) and src.problem is pr
+              and isinstance(src.source, GaussPseudospectral)):
+            g = guess if isinstance(guess, Guess) else Guess.from_solution(guess)
+            args["lam_x0"], args["lam_g0"] = self._interpolated_multipliers(g)
+            use_warm = True
+        solver = self._solver_for(use_warm)
         start = time.perf_counter()
         res = solver(**args)
         wall = time.perf_counter() - start
@@ -297,6 +456,64 @@ class GaussPseudospectral:
         if raise_on_failure:
             sol.raise_on_failure()
         return sol
+
+    def _interpolated_multipliers(self, guess):
+        """(lam_x0, lam_g0) on this mesh from ``guess.solution`` on another mesh.
+
+        The defect and quadrature multipliers invert the covector mapping of
+        ``Solution`` with the old costate interpolant: ``Lambda_F = -lambda(end
+        of segment)`` and ``Lambda_i = -w_i (lambda(t_i) + Lambda_F)``. Path and
+        bound multipliers at LG points are quadrature-weighted densities: the
+        old ones divided by their ``w_i h`` are interpolated linearly in time
+        and multiplied by the new ``w_i h``. Bound multipliers of the first and
+        last state and of (t0, tf), and the event multipliers, are copied;
+        those of the other non-LG states are zero.
+        """
+        pr, m, old = self.problem, self.mesh, guess.solution
+        om, otr = old.mesh, old.source
+        nx, nu, ng = pr.n_x, pr.n_u, pr.n_g
+        span = guess.tf - guess.t0
+        t = guess.t0 + 0.5 * (m.tau + 1.0) * span
+        told = np.clip(t + guess.time_shift, old.t0, old.tf)
+        ends = np.array([m.segment_data(s)["end"] for s in range(m.n_segments)])
+        lam = old.interpolate_costate(told)
+        lam_end = old.interpolate_costate(told[ends[:-1]]) if m.n_segments > 1 else np.zeros((nx, 0))
+        lam_end = np.concatenate((lam_end, old.costate[:, -1:]), axis=1)
+        unscale = pr.cost_scale / pr.x_scale
+        lam_g = np.zeros(self.n_con)
+        for s in range(m.n_segments):
+            d = m.segment_data(s)
+            nu_s = -lam_end[:, s]
+            mu = -d["w"][None, :] * (lam[:, d["nodes"][1:]] + nu_s[:, None])
+            lam_g[self._defect[s]] = (mu / unscale[:, None]).T.ravel()
+            lam_g[self._quad[s]] = nu_s / unscale
+
+        def weights(mesh, t0, tf):  # w_i h of every LG point
+            return np.concatenate([mesh.segment_data(s)["w"] * 0.5 * (tf - t0)
+                                   * mesh.segment_data(s)["half"] for s in range(mesh.n_segments)])
+
+        w_old, w_new = weights(om, old.t0, old.tf), weights(m, guess.t0, guess.tf)
+        t_old, t_new = old.t[om.is_lg], told[m.is_lg]
+
+        def density(values, k):  # (k x n_lg_old) node-major values -> this mesh
+            v = values.reshape(om.n_lg, k).T / w_old
+            return (np.array([np.interp(t_new, t_old, r) for r in v]).reshape(k, m.n_lg)
+                    * w_new).T.ravel()
+
+        if ng:
+            lam_g[self._path] = density(old.nlp["lam_g"][otr._path], ng)
+        lam_g[self._event] = old.nlp["lam_g"][otr._event]
+        lam_g[-1] = old.nlp["lam_g"][-1]
+        lx = old.nlp["lam_x"]
+        lam_x = np.zeros(self.n_var)
+        lam_x[:2] = lx[:2]
+        xo = lx[2:2 + nx * om.n_points].reshape(om.n_points, nx).T
+        xn = np.zeros((nx, m.n_points))
+        xn[:, m.is_lg] = density(xo[:, om.is_lg].T.ravel(), nx).reshape(m.n_lg, nx).T
+        xn[:, 0], xn[:, -1] = xo[:, 0], xo[:, -1]
+        lam_x[2:2 + nx * m.n_points] = xn.T.ravel()
+        lam_x[2 + nx * m.n_points:] = density(lx[2 + nx * om.n_points:], nu)
+        return lam_x, lam_g
 
     def _same_structure(self, sol):
         tr = sol.source
@@ -307,8 +524,8 @@ class GaussPseudospectral:
         pr, m = self.problem, self.mesh
         w = np.array(res["x"]).ravel()
         lam_g = np.array(res["lam_g"]).ravel()
-        x, u_lg, tt, cost = (np.array(v) for v in self._post(w, p))
-        t0, tf = float(tt[0, 0]), float(tt[1, 0])
+        x, u_lg, t0, tf = self._unpack(w)
+        cost = float(self._cost(w, p))
         t = t0 + 0.5 * (m.tau + 1.0) * (tf - t0)
         u, lam, lam_end = self._controls_costates(u_lg, lam_g)
         status = st.get("return_status", "unknown")
@@ -327,7 +544,7 @@ class GaussPseudospectral:
         nlp = {"w": w, "lam_x": np.array(res["lam_x"]).ravel(), "lam_g": lam_g,
                "costate_end": lam_end}
         return Solution(problem=pr, mesh=m, p=p, t=t, x=x, u=u, costate=lam,
-                        cost=float(cost[0, 0]), success=ok, status=status, message=msg,
+                        cost=cost, success=ok, status=status, message=msg,
                         stats=stats, nlp=nlp, source=self)
 
     def _controls_costates(self, u_lg, lam_g):
@@ -358,3 +575,148 @@ class GaussPseudospectral:
         lam[:, -1] = lam_end[:, -1]
         u = np.clip(u, pr.u_bounds[0][:, None], pr.u_bounds[1][:, None])
         return u, lam, lam_end
+
+
+# ------------------------------------------------------------------- node functions
+class _Functions:
+    """Value and exact-derivative casadi Functions of one block of the NLP.
+
+    For outputs ``c = vertcat(c_1, ..., c_k)`` and a scalar cost J of local
+    variables z (SX), parameters p and data d: ``val(z, p, d) -> (c_1..c_k)``;
+    ``cost(z, p, d) -> J``; ``jac(z, p, d) -> nz(dc/dz)``; ``grad(z, p, d) ->
+    (J, nz(dJ/dz))``; ``hess(z, p, d, sigma, lam_1..lam_k) -> nz(triu(d2(sigma
+    J + sum lam_i' c_i)/dz2))``; the local (row, col) of those nonzeros in
+    ``jac_rc``, ``grad_i``, ``hess_rc``. Separate functions, so that IPOPT's
+    cost and gradient calls do not evaluate the constraints (a mapped call
+    computes all outputs of its function); ``has_cost`` is False when J is
+    structurally zero (then no cost term is built at all).
+    """
+
+    def __init__(self, name, z, p, d, outputs, j):
+        args = [z, p] + ([d] if d is not None else [])
+        sigma = ca.SX.sym("sigma")
+        lams = [ca.SX.sym(f"lam{i}", c.sparsity()) for i, c in enumerate(outputs)]
+        c = ca.vertcat(*[ca.vec(o) for o in outputs])
+        jac = ca.jacobian(c, z)
+        grad = ca.jacobian(j, z)
+        lag = sigma * j + sum(ca.dot(l, o) for l, o in zip(lams, outputs))
+        hess = ca.triu(ca.hessian(lag, z)[0])
+        self.n_z, self.n_c = int(z.numel()), int(c.numel())
+        self.has_cost = bool(j.nnz() > 0 and not ca.SX(j).is_zero())
+        self.val = ca.Function(f"{name}_val", args, outputs)
+        self.cost = ca.Function(f"{name}_cost", args, [j])
+        self.jac = ca.Function(f"{name}_jac", args, [_column(jac)])
+        self.grad = ca.Function(f"{name}_grad", args, [j, _column(grad)])
+        self.hess = ca.Function(f"{name}_hess", args + [sigma, *lams], [_column(hess)])
+        self.jac_rc = tuple(np.asarray(v, dtype=np.int64) for v in jac.sparsity().get_triplet())
+        self.grad_i = np.asarray(grad.sparsity().get_triplet()[1], dtype=np.int64)
+        self.hess_rc = tuple(np.asarray(v, dtype=np.int64) for v in hess.sparsity().get_triplet())
+
+
+def _column(m):
+    """The structural nonzeros of an SX matrix as a column (column-major order)."""
+    return ca.reshape(m.nz[:], m.nnz(), 1) if m.nnz() else ca.SX(0, 1)
+
+
+def _cache(problem):
+    return problem.__dict__.setdefault("_gpm_functions", {})
+
+
+def _node_functions(problem):
+    """The functions of one LG point, built once per problem (module docstring).
+
+    Local variables ``z = [t0s, tfs, x~, u~]`` (scaled), data ``d = [half,
+    tau, w]`` (segment half-width, global LG point, quadrature weight);
+    outputs ``-F`` and ``-w F`` with ``F = h f(x, u, t, p) / x_scale`` and ``h =
+    (tf - t0) half / 2`` (their terms in the defects and the quadrature),
+    ``G = g(x, u, t, p) / path_scale``, and cost ``J = w h L(x, u, t, p) / cost_scale``.
+    """
+    cache = _cache(problem)
+    if "node" in cache:
+        return cache["node"]
+    pr = problem
+    nx, nu = pr.n_x, pr.n_u
+    z = ca.SX.sym("z", 2 + nx + nu)
+    p = ca.SX.sym("p", pr.n_p)
+    d = ca.SX.sym("d", 3)
+    t0, tf = pr.t_scale * z[0], pr.t_scale * z[1]
+    x = ca.DM(pr.x_scale) * z[2:2 + nx] + ca.DM(pr.x_shift)
+    u = ca.DM(pr.u_scale) * z[2 + nx:] + ca.DM(pr.u_shift)
+    t = t0 + 0.5 * (d[1] + 1.0) * (tf - t0)
+    h = 0.5 * (tf - t0) * d[0]
+    f = h * pr.dynamics_function(x, u, t, p) / ca.DM(pr.x_scale)
+    g = pr.path_function(x, u, t, p) / ca.DM(pr.path_scale) if pr.n_g else ca.SX(0, 1)
+    j = d[2] * h * pr.lagrange_function(x, u, t, p) / pr.cost_scale
+    cache["node"] = _Functions("gpm_node", z, p, d, [-f, -d[2] * f, g], j)
+    return cache["node"]
+
+
+def _boundary_functions(problem):
+    """Events, ``tfs - t0s >= 0`` and the Mayer cost over ``cost_scale`` in
+    ``z = [t0s, tfs, X_0, X_end]`` (scaled), built once per problem."""
+    cache = _cache(problem)
+    if "boundary" in cache:
+        return cache["boundary"]
+    pr = problem
+    nx = pr.n_x
+    z = ca.SX.sym("z", 2 + 2 * nx)
+    p = ca.SX.sym("p", pr.n_p)
+    t0, tf = pr.t_scale * z[0], pr.t_scale * z[1]
+    x0 = ca.DM(pr.x_scale) * z[2:2 + nx] + ca.DM(pr.x_shift)
+    xf = ca.DM(pr.x_scale) * z[2 + nx:] + ca.DM(pr.x_shift)
+    c = []
+    if pr.n_e:
+        c.append(pr.event_function(x0, t0, xf, tf, p) / ca.DM(pr.event_scale))
+    c.append(z[1] - z[0])  # tf >= t0
+    j = pr.mayer_function(x0, t0, xf, tf, p) / pr.cost_scale
+    cache["boundary"] = _Functions("gpm_boundary", z, p, None, [ca.vertcat(*c)], j)
+    return cache["boundary"]
+
+
+def _sparse(rows, cols, vals, shape):
+    """A casadi DM from triplets, duplicates summed."""
+    a = sparse.csc_matrix((vals, (rows, cols)), shape=shape)
+    a.sum_duplicates()
+    return ca.DM(ca.Sparsity(shape[0], shape[1], a.indptr.tolist(), a.indices.tolist()),
+                 a.data.tolist())
+
+
+def _combine(n_out, tgt, src, coef, values):
+    """The MX column ``out`` of length n_out with ``out[tgt[k]] += coef[k] *
+    values[src[k]]``: a gather for the targets with one unit-coefficient
+    source, one product with a (small) constant sparse matrix for the rest."""
+    cnt = np.bincount(tgt, minlength=n_out)
+    simple = (cnt[tgt] == 1) & (coef == 1.0)
+    n_val = int(values.numel())
+    gidx = np.full(n_out, -1, np.int64)
+    gidx[tgt[simple]] = src[simple]
+    parts = [values]
+    if not np.all(simple):
+        targets, inv = np.unique(tgt[~simple], return_inverse=True)
+        parts.append(ca.mtimes(_sparse(inv, src[~simple], coef[~simple],
+                                       (targets.size, n_val)), values))
+        gidx[targets] = n_val + np.arange(targets.size)
+    if np.any(gidx < 0):  # no source: a zero
+        parts.append(ca.MX(ca.DM.zeros(1, 1)))
+        gidx[gidx < 0] = n_val + (parts[1].numel() if len(parts) == 3 else 0)
+    return ca.vertcat(*parts)[gidx.tolist()]
+
+
+def _assemble(shape, rows, cols, srcs, coef, values):
+    """The sparse MX matrix whose entry (rows[k], cols[k]) sums ``coef[k] *
+    values[srcs[k]]`` (``srcs[k] == -1``: the constant ``coef[k]``), by
+    ``_combine``; the constants are appended to ``values`` so that entries
+    with a constant alone are gathered too. (The index work is numpy's;
+    casadi gets plain lists, which it converts far faster than numpy arrays.)"""
+    n_row, n_col = int(shape[0]), int(shape[1])
+    keys, mapping = np.unique(cols.astype(np.int64) * n_row + rows, return_inverse=True)
+    colind = np.searchsorted(keys // n_row, np.arange(n_col + 1))
+    sp = ca.Sparsity(n_row, n_col, colind.tolist(), (keys % n_row).tolist())
+    const = srcs < 0
+    if np.any(const):
+        n_val = int(values.numel())
+        srcs, coef = srcs.copy(), coef.copy()
+        values = ca.vertcat(values, ca.DM(coef[const].tolist()))
+        srcs[const] = n_val + np.arange(np.count_nonzero(const))
+        coef[const] = 1.0
+    return ca.MX(sp, _combine(keys.size, mapping, srcs, coef, values))

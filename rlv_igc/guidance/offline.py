@@ -20,7 +20,7 @@ __all__ = ["solve_offline", "dense_trajectory"]
 
 def solve_offline(vehicle, taem="original", *, x0=None, t0=0.0, cost="min_final_latitude",
                   mesh=None, tol=1e-5, path_tol=PATH_TOL, max_mesh_iterations=8, options=None,
-                  guess=None, graph="MX", raise_on_failure=False, **ocp_kwargs):
+                  guess=None, graph="SX", raise_on_failure=False, **ocp_kwargs):
     """Step 1 of Sect. 3.1: the off-line optimal trajectory by adaptive GPM.
 
     Parameters
@@ -47,13 +47,12 @@ def solve_offline(vehicle, taem="original", *, x0=None, t0=0.0, cost="min_final_
         casadi nlpsol options.
     guess : gpm.Guess or gpm.Solution, optional
         Default :func:`initial_guess`.
-    graph : {"MX", "SX"}, optional
+    graph : {"SX", "MX"}, optional
         casadi graph of the mesh-iteration NLPs (see
-        :class:`rlv_igc.gpm.GaussPseudospectral`). Default "MX": each mesh
-        iteration is solved once, so the ~5x faster NLP build outweighs the
-        slower iterations (whole Step-1 solve, median of 2 on the 2-core CI
-        machine at load 3: 3.0 / 3.4 s against 3.9 / 4.3 s with "SX" for the
-        original / retarget TAEM; same optimum to 1e-12).
+        :class:`rlv_igc.gpm.GaussPseudospectral`). Default "SX": since the
+        GPM builds its NLP from per-LG-point functions (issue 13), "SX"
+        builds faster than "MX" too (whole Step-1 solve, original TAEM, one
+        core: 0.64 s against 1.4-2.0 s with "MX"; same optimum to 1e-8 s in tf).
     raise_on_failure : bool, optional
         Raise ``ConvergenceError`` instead of returning a failed solution.
     **ocp_kwargs
