@@ -174,7 +174,7 @@ def test_presets_and_baseline_switches(rng):
     assert c.gains == TUNED_GAINS
     assert c.outer_observer.gains == TUNED_OUTER_OBSERVER_GAINS
     assert c.inner_observer.gains == TUNED_INNER_OBSERVER_GAINS
-    assert set(PRESETS) == {"paper", "tuned", "lemma2"}
+    assert set(PRESETS) == {"paper", "paper_fixed", "tuned", "lemma2"}
     b, *_ = _primed(rng, use_observers=False, use_integrators=False)
     assert np.array_equal(b.state.dF1_hat, np.zeros(3)) and np.array_equal(b.state.dF2_hat, np.zeros(3))
     b.step(2 * SAMPLE_TIME, np.radians([40.0, 1.0, 10.0]), np.zeros(3), np.radians([41.0, 0, 12.0]), np.zeros(3))
@@ -182,6 +182,16 @@ def test_presets_and_baseline_switches(rng):
     b.reset()
     assert b.outer_observer.z1 is None and np.array_equal(b.x2i, np.zeros(3))
     assert math.isfinite(TUNED_GAINS.K1o)
+
+
+def test_paper_fixed_preset_is_the_paper_with_outer_k1_0_9():
+    """Issue 9 sect. 3 (book/paper_gains.md): only the outer observer's k1 differs from the paper's."""
+    paper, fixed = make_controller(I, "paper"), make_controller(I, "paper_fixed")
+    assert fixed.gains == paper.gains == ControllerGains()
+    assert fixed.inner_observer.gains == paper.inner_observer.gains == ObserverGains()
+    g, p = fixed.outer_observer.gains, paper.outer_observer.gains
+    assert (g.k1, p.k1) == (0.9, 0.15)
+    assert (g.k2, g.k3, g.k4) == (p.k2, p.k3, p.k4)
 
 
 _small = lambda scale: arrays(float, 3, elements=st.floats(-scale, scale))

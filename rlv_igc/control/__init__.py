@@ -11,7 +11,7 @@ from rlv_igc.control.differentiator import LEVANT_LAMBDAS, LevantDifferentiator
 from rlv_igc.control.gains import (
     ControllerGains, TUNED_GAINS, TUNED_OUTER_OBSERVER_GAINS, TUNED_INNER_OBSERVER_GAINS,
     LEMMA2_DELTA2_OUTER, LEMMA2_DELTA2_INNER, LEMMA2_OUTER_OBSERVER_GAINS,
-    LEMMA2_INNER_OBSERVER_GAINS, PRESETS,
+    LEMMA2_INNER_OBSERVER_GAINS, PAPER_FIXED_OUTER_OBSERVER_GAINS, PRESETS,
 )
 from rlv_igc.control.controller import (
     SAMPLE_TIME, ControllerState, AttitudeController, make_controller,
@@ -22,5 +22,6 @@ __all__ = [
     "LEVANT_LAMBDAS", "LevantDifferentiator", "ControllerGains", "TUNED_GAINS",
     "TUNED_OUTER_OBSERVER_GAINS", "TUNED_INNER_OBSERVER_GAINS", "LEMMA2_DELTA2_OUTER",
     "LEMMA2_DELTA2_INNER", "LEMMA2_OUTER_OBSERVER_GAINS", "LEMMA2_INNER_OBSERVER_GAINS",
-    "PRESETS", "SAMPLE_TIME", "ControllerState", "AttitudeController", "make_controller",
+    "PAPER_FIXED_OUTER_OBSERVER_GAINS", "PRESETS", "SAMPLE_TIME", "ControllerState",
+    "AttitudeController", "make_controller",
 ]

@@ -281,10 +281,13 @@ def make_controller(inertia, preset="paper", **overrides):
     ----------
     inertia : array_like, shape (3, 3)
         Nominal inertia, slug*ft^2.
-    preset : {"paper", "tuned", "lemma2"}, optional
-        ``"paper"``: Sect. 4's gains; ``"tuned"``: :data:`TUNED_GAINS` and
-        the tuned observer gains (see their comments); ``"lemma2"``:
-        :data:`TUNED_GAINS` with observer gains that satisfy Lemma 2.
+    preset : {"paper", "paper_fixed", "tuned", "lemma2"}, optional
+        ``"paper"``: Sect. 4's gains; ``"paper_fixed"``: the paper's gains
+        with the outer observer's k1 = 0.9 (the paper's-gains study, see
+        :data:`rlv_igc.control.gains.PAPER_FIXED_OUTER_OBSERVER_GAINS`);
+        ``"tuned"``: :data:`TUNED_GAINS` and the tuned observer gains (see
+        their comments); ``"lemma2"``: :data:`TUNED_GAINS` with observer
+        gains that satisfy Lemma 2.
     **overrides
         Any :class:`AttitudeController` keyword, e.g. ``use_observers=False``.
 

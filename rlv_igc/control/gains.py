@@ -8,7 +8,7 @@ the sets that :func:`rlv_igc.control.make_controller` and the simulation
 """
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from rlv_igc.control.observers import ObserverGains
 from rlv_igc.paper import CONTROLLER_GAINS
@@ -22,6 +22,7 @@ __all__ = [
     "LEMMA2_DELTA2_INNER",
     "LEMMA2_OUTER_OBSERVER_GAINS",
     "LEMMA2_INNER_OBSERVER_GAINS",
+    "PAPER_FIXED_OUTER_OBSERVER_GAINS",
     "PRESETS",
 ]
 
@@ -85,10 +86,29 @@ LEMMA2_DELTA2_INNER = 1.03e-5  # rad/s^3: max ||I^-1 dD_dot|| of Sect. 4's dD (n
 LEMMA2_OUTER_OBSERVER_GAINS = ObserverGains(k1=0.095, k2=0.5, k3=4.0e-3, k4=3.4)
 LEMMA2_INNER_OBSERVER_GAINS = ObserverGains(k1=0.015, k2=0.5, k3=1.0e-4, k4=3.2)
 
+#: The paper's gains with one change, the outer observer's k1 = 0.9 (paper:
+#: 0.15; k2, k3, k4 and the inner observer stay the paper's). Finding of the
+#: paper's-gains study (issue 9 sect. 3, ``book/paper_gains.md``,
+#: :mod:`rlv_igc.simulation.gain_study`): with k1 = 0.15, k3 = 0.35 the
+#: sampled super-twisting observer's describing-function damping is
+#: zeta_eq = k1 c sqrt(pi) / (4 sqrt(k3)) = 0.125 (amplitude-free), so the
+#: outer loop overshoots each command step about 2.4x; with the guidance
+#: re-solved every 1 s from the measured attitude, each plan switch steps the
+#: command by about the previous error and the jumps alternate and double
+#: until |beta| > 30 deg (~60 s, I_true = 1.3 I). k1 = 0.9 ~ 1.5 sqrt(k3)
+#: (Levant's rule) gives zeta_eq = 0.75: no overshoot, and the same flight
+#: tracks within 1 deg with |beta| < 0.1 deg.
+PAPER_FIXED_OUTER_OBSERVER_GAINS = replace(ObserverGains(), k1=0.9)
+
 #: Named gain sets for :func:`rlv_igc.control.make_controller` (keyword arguments
 #: of :class:`rlv_igc.control.AttitudeController`).
 PRESETS = {
     "paper": {},
+    "paper_fixed": {
+        "gains": ControllerGains(),
+        "outer_observer_gains": PAPER_FIXED_OUTER_OBSERVER_GAINS,
+        "inner_observer_gains": ObserverGains(),
+    },
     "tuned": {
         "gains": TUNED_GAINS,
         "outer_observer_gains": TUNED_OUTER_OBSERVER_GAINS,
