@@ -14,6 +14,7 @@ parts:
     chapters:
       - file: notebooks/theory
       - file: notebooks/attitude_control
+      - file: book/paper_gains
       - file: notebooks/allocation
   - caption: Notes
     chapters:
