@@ -209,6 +209,7 @@ def _simulate_arguments(p):
     p.add_argument("--vehicle", metavar="TOML", default=None, help="vehicle data file (default: the shipped one)")
     p.add_argument("--no-latency-compensation", action="store_true",
                    help="solve from the state at t_i, as printed in the paper (commands jump at plan switches)")
+    p.add_argument("--t-final", type=float, default=1500.0, metavar="S", help="time limit, s (1500)")
     p.add_argument("--record-every", type=int, default=2, metavar="K",
                    help="record every K-th 5 ms sample in history.npz (default 2: 10 ms)")
 
@@ -228,7 +229,7 @@ def _simulate_run(args):
     kw = {} if args.preset is None else {"preset": args.preset}
     case = flight_case(args.case, inertia_error=args.inertia_error, clock=args.clock, seed=args.seed,
                        latency_compensation=not args.no_latency_compensation, vehicle=load_vehicle(args.vehicle),
-                       record_every=args.record_every, **kw)
+                       record_every=args.record_every, t_final=args.t_final, **kw)
     print(f"simulate: {case.name}, preset {case.preset}, clock {case.clock}, seed {case.seed}; "
           "Step 1 (off-line GPM) ...", file=sys.stderr, flush=True)
 

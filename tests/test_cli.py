@@ -114,3 +114,23 @@ def test_shipped_data_directory_is_where_the_loader_looks():
     assert DATA_DIR == root
     for p in (DEFAULT_VEHICLE_PATH, DEFAULT_TABLE_PATH, FULL_TABLE_PATH):
         assert p.parent == DATA_DIR and p.is_file()
+
+
+def test_simulate_writes_strict_json_and_a_history_with_units(tmp_path, capsys):
+    """A short flight (time limit 20 s): exit 1 (not inside (35)), the files are complete."""
+    out = tmp_path / "sim"
+    code = cli.main(["simulate", "--case", "2", "--out", str(out), "--t-final", "20", "--record-every", "4"])
+    assert code == 1
+    s = json.loads((out / "summary.json").read_text())          # strict JSON (no NaN/Infinity)
+    for key in ("case", "seed", "clock", "preset", "inertia_error", "flight_time_s", "stop_reason", "wall_time_s",
+                "meets_taem_tolerance", "terminal_error", "feedback_count", "failed_solves", "solve_time_s",
+                "path_max", "path_limits", "max_deflection_deg", "max_command_jump_deg", "max_tracking_error_deg"):
+        assert key in s, key
+    assert s["stop_reason"] == "time_limit" and s["feedback_count"] == 5 and s["retarget_time_s"] > 100.0
+    h = np.load(out / "history.npz")
+    units = json.loads(str(h["units"]))
+    for name in ("t", "h", "lon", "lat", "V", "gamma", "chi", "alpha", "beta", "sigma", "p", "q", "r", "alpha_cmd",
+                 "beta_cmd", "sigma_cmd", "p_cmd", "q_cmd", "r_cmd", "M_cmd", "M", "delta", "heat_rate",
+                 "dynamic_pressure", "load_factor", "update_t", "solve_time", "solve_status"):
+        assert name in h.files and name in units, name
+    assert h["t"].size == 1000 and h["delta"].shape == (1000, 8) and h["M"].shape == (1000, 3)

@@ -29,12 +29,17 @@ def test_both_trajectories_converge_inside_the_stop_test(report):
     assert data["trajectory_retarget"]["tf"] > data["trajectory_original"]["tf"]
 
 
-def test_report_states_the_theory_verdicts_and_what_is_missing(report):
+def test_report_states_the_theory_verdicts_and_table1(report):
     out, data = report
     assert data["theory"]["lemma2_satisfied"] is False      # the paper's observer gains fail (15)
     assert data["theory"]["theorem1_outer"] and data["theory"]["theorem1_inner"]
     text = (out / "report.md").read_text()
-    assert "Not yet reproduced" in text and "1818" in text
+    assert "Not yet reproduced" not in text and "1818" in text and "Table 1" in text
+    for name in ("case1/+0.3", "case1/-0.3", "case2/+0.3", "case2/-0.3"):
+        s = data["closed_loop"][name]
+        assert s["meets_taem_tolerance"], (name, s["stop_reason"])
+        assert name in text
+    assert data["ok"]
     assert data["allocation"]["max_difference_rad"] < 1e-6
     assert data["warm_resolve"]["converged"] == data["warm_resolve"]["n"]
 
@@ -44,3 +49,6 @@ def test_model_figures_are_written(report):
     for name in ("aero.png", "glide.png", "path_limits.json"):
         assert (out / "model" / name).is_file()
     assert (out / "trajectory_original" / "trajectory.npz").is_file()
+    for name in ("fig2ab_update_times", "fig2cd_attitude", "fig2e_trajectory", "fig3_tracking", "fig4_path",
+                 "fig5_deflections"):
+        assert (out / "closed_loop" / f"{name}.png").is_file()
