@@ -99,3 +99,16 @@ def test_cases_1_and_2_reach_taem_inside_35(name):
     assert s["max_command_jump_deg"]["alpha"] < 0.01 and s["max_command_jump_deg"]["sigma"] < 0.01
     if name.startswith("case2"):
         assert s["retargeted"] and s["taem"]["V_ftps"] == 2000.0
+
+
+@pytest.mark.slow
+def test_the_papers_gains_fly_with_latency_compensation_and_diverge_without():
+    """Issue 9 section 3, reported as it is: the paper's own preset reaches TAEM inside (35)
+    when each plan starts from the predicted state; re-solving from the state at t_i as
+    printed, it does not (the alternating command jumps of book/paper_gains.md)."""
+    ok = named_flight("case1/paper/+0.3").meta["summary"]
+    bad = named_flight("case1/paper-uncompensated/+0.3")
+    assert ok["meets_taem_tolerance"], ok["stop_reason"]
+    assert bad.stop_reason != "taem_reached", bad.meta["summary"]
+    jumps = np.abs(bad.meta["updates"]["command_jump_sigma"])
+    assert jumps.size > 5 and jumps[-1] > 10 * jumps[0]          # the jumps grow switch after switch
