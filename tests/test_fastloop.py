@@ -296,6 +296,23 @@ def test_kernel_matches_reference_lockstep(factor):
 
 
 @needs_cc
+def test_kernel_matches_reference_with_the_eq13_command_correction():
+    """Eq. (13) read as Theta*_dot = u* + k (Theta* - Theta) (errata C2): kernel and reference agree
+    sample by sample, and the correction is what reaches the controller."""
+    fast, ref = _pair(command_gain=(0.5, 0.0, 0.5))
+    n = 200
+    Tc, Tcd = _command(n)
+    a, b, xa, xb = _lockstep(fast, ref, n, Tc, Tcd)
+    _assert_rows_close(a, b, 1e-12)
+    rv = fl.record_views(b)
+    expected = Tcd + np.array([0.5, 0.0, 0.5]) * (Tc - rv["x"][:, 6:9])
+    np.testing.assert_allclose(rv["Theta_cmd_dot"], expected, rtol=0, atol=1e-15)
+    assert np.max(np.abs(rv["Theta_cmd_dot"] - Tcd)) > 1e-6               # the correction is active
+    with pytest.raises(ValueError, match="command_gain must be 3 finite numbers >= 0"):
+        fl.ClosedLoopKernel(V0, make_controller(V0.inertia), command_gain=(-1.0, 0.0, 0.0), backend="numpy")
+
+
+@needs_cc
 def test_kernel_matches_reference_saturated_and_failures():
     """Limits of +-8 deg and a 6 deg alpha step: 95 of 200 samples saturate; one failed, one stuck surface."""
     lim = np.full(8, math.radians(8.0))

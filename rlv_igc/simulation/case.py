@@ -188,7 +188,10 @@ class Case:
         *surrogate*), ``path_tolerance`` (relative excess over a path limit
         that stops the run, default 0.02), ``path_margin`` (the guidance plans
         against limits lowered by this fraction, default 0.02, *surrogate*),
-        ``max_failed_solves`` (default 5), ``guidance_options`` (casadi
+        ``max_failed_solves`` (default 5), ``command_gain`` (``k_alpha =
+        k_sigma`` of eq. (13), 1/s: the attitude loop receives
+        ``Theta*_dot = u* + k (Theta* - Theta)``; default 0, errata C2),
+        ``guidance_options`` (casadi
         nlpsol options of the re-solves, as (key, value) pairs).
 
     Examples
@@ -229,6 +232,7 @@ class Case:
     path_margin: float = 0.02
     max_failed_solves: int = 5
     guidance_options: tuple = ()
+    command_gain: float = 0.0
 
     def __post_init__(self):
         if self.plant not in PLANTS:
@@ -243,6 +247,8 @@ class Case:
             raise ValueError(f"inertia_error must be finite and > -1; found {self.inertia_error}")
         if not (isinstance(self.record_every, int) and self.record_every >= 1):
             raise ValueError(f"record_every must be an int >= 1; found {self.record_every!r}")
+        if not (math.isfinite(self.command_gain) and self.command_gain >= 0.0):
+            raise ValueError(f"command_gain must be finite and >= 0 (1/s); found {self.command_gain}")
         if self.clock not in CLOCKS:
             raise ValueError(f"clock must be one of {CLOCKS}; found {self.clock!r}")
         if not (math.isfinite(self.guidance_period) and self.guidance_period > 0.0):

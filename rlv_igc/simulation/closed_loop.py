@@ -233,6 +233,7 @@ def fly(case, *, offline=None, progress=None, kernel_backend="compiled"):
                          f"{DISTURBANCE_HALF_PERIODS}; found {tuple(d.half_periods)}")
     kernel = ClosedLoopKernel(vehicle, controller, truth=truth, inertia_true=case.truth_inertia,
                               disturbance_scale=scale, h_min=hf - STOP_TOLERANCE["h"] - 1.0,
+                              command_gain=(case.command_gain, 0.0, case.command_gain),
                               backend=kernel_backend, verbose=True)
     x12 = _initial_truth(vehicle, plan)
     kernel.reset(x12, 0)

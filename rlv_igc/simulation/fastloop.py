@@ -684,7 +684,7 @@ def _interior_allocation_full(B, m, Winv, lo, hi, Y, delta):
 @njit(cache=True)
 def run_samples(fn, x, k0, dt, dist_scale, P, S, Theta_cmd, Theta_cmd_dot,
                 lower, upper, W_delta, Winv, Lt, fixed, fixed_val, alloc_delta, alloc_ws, imax,
-                h_min, rec):
+                h_min, rec, k_cmd):
     """Run ``N`` consecutive 5 ms samples of the closed loop (compiled).
 
     Parameters
@@ -765,7 +765,8 @@ def run_samples(fn, x, k0, dt, dist_scale, P, S, Theta_cmd, Theta_cmd_dot,
             Theta[i] = x[6 + i]
             omega[i] = x[9 + i]
             tc[i] = Theta_cmd[k, i]
-            tcd[i] = Theta_cmd_dot[k, i]
+            # eq. (13) (errata C2): Theta*_dot = u* + k (Theta_des - Theta); k = 0 gives u* alone
+            tcd[i] = Theta_cmd_dot[k, i] + k_cmd[i] * (tc[i] - Theta[i])
             row[_C_TC + i] = tc[i]
             row[_C_TCD + i] = tcd[i]
         # ---- controller, eqs. (22)-(25)
@@ -956,7 +957,7 @@ def record_views(rec):
 
 def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lower, upper,
                           W_delta=None, W_m=None, failed=None, stuck=None, warm_start=None,
-                          h_min=-math.inf, rec=None, max_iterations=MAX_ITERATIONS):
+                          h_min=-math.inf, rec=None, k_cmd=(0.0, 0.0, 0.0), max_iterations=MAX_ITERATIONS):
     """The readable Python loop that :func:`run_samples` compiles.
 
     Parameters
@@ -997,6 +998,7 @@ def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lo
     """
     Tc = np.asarray(Theta_cmd, dtype=float)
     Tcd = np.asarray(Theta_cmd_dot, dtype=float)
+    k_cmd = np.asarray(k_cmd, dtype=float)
     N = Tc.shape[0]
     rec = new_records(N) if rec is None else rec
     dt = plant.dt
@@ -1006,9 +1008,10 @@ def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lo
         row[_C_T] = t
         row[RECORD_SLICES["x"]] = x
         row[RECORD_SLICES["Theta_cmd"]] = Tc[k]
-        row[RECORD_SLICES["Theta_cmd_dot"]] = Tcd[k]
+        tcd_k = Tcd[k] + k_cmd * (Tc[k] - x[6:9])      # eq. (13), errata C2 (k = 0: u* alone)
+        row[RECORD_SLICES["Theta_cmd_dot"]] = tcd_k
         try:
-            M_cmd = controller.step(t, x[6:9], x[9:12], Tc[k], Tcd[k])       # eqs. (22)-(25)
+            M_cmd = controller.step(t, x[6:9], x[9:12], Tc[k], tcd_k)        # eqs. (22)-(25)
         except SingularityError:
             return STATUS_SINGULARITY, k, rec, warm_start
         except NonFiniteError:
@@ -1117,6 +1120,10 @@ class ClosedLoopKernel:
     h_min : float, optional
         :meth:`run` stops after the first step ending below this altitude,
         ft (default -inf: never).
+    command_gain : array_like, shape (3,), optional
+        ``k`` of eq. (13) for ``[alpha, beta, sigma]``, 1/s: the attitude
+        loop receives ``Theta*_dot = u* + k (Theta* - Theta)`` (errata C2;
+        default 0: the plan's rates alone).
     backend : {"compiled", "casadi", "numpy"}, optional
         ``"compiled"`` (default): the numba kernel :func:`run_samples` with
         the C plant; ``"casadi"``: :func:`run_samples_reference` with the
@@ -1141,7 +1148,7 @@ class ClosedLoopKernel:
 
     def __init__(self, nominal, controller, truth=None, inertia_true=None, *, disturbance_scale=1.0,
                  lower=None, upper=None, W_delta=None, W_m=None, failed=None, stuck=None,
-                 h_min=-math.inf, backend="compiled", verbose=True):
+                 h_min=-math.inf, command_gain=(0.0, 0.0, 0.0), backend="compiled", verbose=True):
         if backend not in ("compiled", "casadi", "numpy"):
             raise ValueError(f"backend must be 'compiled', 'casadi' or 'numpy'; found {backend!r}")
         if not isinstance(controller, AttitudeController):
@@ -1151,6 +1158,9 @@ class ClosedLoopKernel:
         self.lower, self.upper = _limits(nominal, lower, upper)
         self.W_delta, self.W_m, self.failed, self.stuck = W_delta, W_m, failed, stuck
         self.h_min = float(h_min)
+        self.k_cmd = np.array(command_gain, dtype=float)
+        if self.k_cmd.shape != (3,) or not np.all(np.isfinite(self.k_cmd)) or np.any(self.k_cmd < 0.0):
+            raise ValueError(f"command_gain must be 3 finite numbers >= 0 (1/s); found {command_gain!r}")
         if backend == "numpy":
             self.plant = NumpyPlant(nominal, truth, inertia_true, self.dt, disturbance_scale)
         else:
@@ -1267,11 +1277,11 @@ class ClosedLoopKernel:
             status, n = run_samples(self.plant.addresses, self.x, self.k, self.dt, self.plant.disturbance_scale,
                                     self._P, self._S, Tc, Tcd, self.lower, self.upper, self._Wd, self._Winv, self._Lt,
                                     self._fixed, self._fixed_val, self._alloc_delta, self._alloc_ws,
-                                    MAX_ITERATIONS, self.h_min, rec)
+                                    MAX_ITERATIONS, self.h_min, rec, self.k_cmd)
         else:
             status, n, rec, self._warm = run_samples_reference(
                 self.plant, self.controller, self.x, self.k, Tc, Tcd, self.lower, self.upper, self.W_delta,
-                self.W_m, self.failed, self.stuck, self._warm, self.h_min, rec)
+                self.W_m, self.failed, self.stuck, self._warm, self.h_min, rec, self.k_cmd)
         self.k += int(n)
         return IntervalResult(int(status), int(n), rec)
 
