@@ -22,3 +22,8 @@ sphinx:
     mathjax_path: "mathjax/tex-svg-full.js"
     html_show_sourcelink: false
     suppress_warnings: ["mystnb.unknown_mime_type"]
+    # text/markdown cell outputs (e.g. Table 1 of notebooks/results) are parsed
+    # as MyST, so that their tables and $math$ render.
+    nb_render_markdown_format: "myst"
+    # The book's own figure numbers, kept apart from the paper's "Fig. N".
+    numfig_format: {"figure": "Book fig. %s.", "table": "Book table %s.", "code-block": "Listing %s.", "section": "Section %s"}

@@ -16,6 +16,9 @@ parts:
       - file: notebooks/attitude_control
       - file: book/paper_gains
       - file: notebooks/allocation
+  - caption: Simulation results (Sect. 4)
+    chapters:
+      - file: notebooks/results
   - caption: Notes
     chapters:
       - file: book/errata

@@ -164,7 +164,7 @@ def _closed_loop(out, lines, data):
         return "–" if v is None else format(v, fmt)
 
     for r in rows:
-        lines.append(f"| {r['flight']} | {r['stop']} | {r['feedback_count']} | {f(r['mean_update_s'], '.4f')} | "
+        lines.append(f"| {r['flight']} | {r['stop']} | {f(r['feedback_count'], 'd')} | {f(r['mean_update_s'], '.4f')} | "
                      f"{f(r['max_update_s'], '.4f')} | {f(r['h_ft'], '.4f')} | {f(r['V_ftps'], '.4f')} | "
                      f"{f(r['gamma_deg'], '.4f')} | {f(r['V_ftps_at_hf'], '.2e')} | {f(r['gamma_deg_at_hf'], '.2e')} |")
     lines += ["", "The errors 'at the stop' are at the first sample inside (35), as the paper stops; the vehicle is "
@@ -176,8 +176,8 @@ def _closed_loop(out, lines, data):
     c1 = {n: flights[n] for n in ("case1/+0.3", "case2/+0.3")}
     for fname, d in (("fig2ab_update_times", fc.fig2_update_times(flights)), ("fig2cd_attitude", fc.fig2_attitude(c1)),
                      ("fig2e_trajectory", fc.fig2_trajectory(c1)), ("fig3_tracking", fc.fig3_tracking(flights[names[0]])),
-                     ("fig4_path", fc.fig4_path(flights[names[0]])),
-                     ("fig5_deflections", fc.fig5_deflections(flights[names[0]]))):
+                     ("fig4_path", fc.fig4_path(c1)),
+                     ("fig5_deflections", fc.fig5_deflections(c1))):
         d["figure"].savefig(figdir / f"{fname}.png", dpi=150)
         plt.close(d["figure"])
         lines.append(f"* `closed_loop/{fname}.png`")
