@@ -67,6 +67,17 @@ COMMANDS = [
         "Exits 1 unless the flight ends inside (35).",
         "rlv_igc.cli:_simulate_arguments", "rlv_igc.cli:_simulate_run"),
     Command(
+        "campaign",
+        "Monte Carlo campaign on Dask: dispersed truth, nominal guidance and control, Parquet store",
+        "Fly N dispersed runs of Case 1 or 2 (aero, moments, effectiveness, density bias and profile, "
+        "inertia +-30 %, disturbance amplitude, entry state; rlv_igc.campaign.Dispersion) on the 6-DOF "
+        "closed loop, one Dask task per run, on an embedded LocalCluster of K worker processes or on an "
+        "existing cluster (--scheduler). Run i draws from numpy default_rng([S, i]) alone. Each finished "
+        "run is one row of DIR/runs/*.parquet (summary keys flattened, the draws, seeds); rerunning the "
+        "same command resumes, flying only the missing runs. Progress on stderr; exits 0 when every run "
+        "is stored.",
+        "rlv_igc.cli:_campaign_arguments", "rlv_igc.cli:_campaign_run"),
+    Command(
         "reproduce",
         "the main job: run every reproduced part and write a report beside the paper's values",
         "Run the vehicle model, the off-line GPM trajectories to both TAEM interfaces with "
@@ -260,3 +271,41 @@ def _simulate_run(args):
     print(json.dumps({"stop_reason": summary["stop_reason"], "terminal_error": te,
                       "feedback_count": summary["feedback_count"], "wall_time_s": summary["wall_time_s"]}, indent=1))
     return 0 if summary["meets_taem_tolerance"] else 1
+
+
+# --- campaign -------------------------------------------------------------------
+
+def _campaign_arguments(p):
+    p.add_argument("--runs", type=int, required=True, metavar="N", help="number of runs")
+    p.add_argument("--out", required=True, metavar="DIR", help="campaign folder (created; reused to resume)")
+    p.add_argument("--workers", type=int, default=None, metavar="K",
+                   help="worker processes of the embedded LocalCluster (default: the machine's cores)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="address of an existing Dask scheduler (e.g. tcp://host:8786) instead of the embedded cluster")
+    p.add_argument("--seed", type=int, default=20261213, metavar="S", help="campaign seed (20261213)")
+    p.add_argument("--case", type=int, choices=(1, 2), default=1, help="Sect. 4 case (1)")
+    p.add_argument("--t-final", type=float, default=1500.0, metavar="S", help="time limit of each flight, s (1500)")
+    p.add_argument("--no-dispersion", action="store_true", help="fly every run with the nominal truth")
+
+
+def _campaign_run(args):
+    import os
+    import signal
+    import sys
+
+    from rlv_igc.campaign import CampaignSpec, Dispersion, progress_bar, run_campaign
+
+    def _term(signum, frame):       # SIGTERM: unwind (close the cluster), finished rows are already stored
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    signal.signal(signal.SIGTERM, _term)
+    workers = args.workers or max(1, len(os.sched_getaffinity(0)))
+    spec = CampaignSpec(args.runs, seed=args.seed, case=args.case, t_final=args.t_final,
+                        dispersion=Dispersion.none() if args.no_dispersion else Dispersion())
+    store = run_campaign(spec, args.out, workers=workers, scheduler=args.scheduler, progress=progress_bar(sys.stderr),
+                         log=lambda m: print(m, file=sys.stderr, flush=True))
+    rows = [r for r in store.rows() if r["index"] < spec.runs]
+    ok = sum(bool(r.get("meets_taem_tolerance")) for r in rows)
+    errors = sum(r.get("error") is not None for r in rows)
+    print(f"campaign: {len(rows)}/{spec.runs} runs stored in {store.path}; {ok} meet (35), {errors} raised")
+    return 0 if len(rows) == spec.runs else 1

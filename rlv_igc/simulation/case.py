@@ -189,7 +189,10 @@ class Case:
         that stops the run, default 0.02), ``path_margin`` (the guidance plans
         against limits lowered by this fraction, default 0.02, *surrogate*),
         ``max_failed_solves`` (default 5), ``guidance_options`` (casadi
-        nlpsol options of the re-solves, as (key, value) pairs).
+        nlpsol options of the re-solves, as (key, value) pairs),
+        ``initial_offset`` (6 numbers added to the truth's initial
+        ``[h, lon, lat, V, gamma, chi]``, ft, rad, ft/s, rad: an entry-state
+        dispersion the guidance learns of only by measuring it; default 0).
 
     Examples
     --------
@@ -229,6 +232,7 @@ class Case:
     path_margin: float = 0.02
     max_failed_solves: int = 5
     guidance_options: tuple = ()
+    initial_offset: tuple = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
     def __post_init__(self):
         if self.plant not in PLANTS:
@@ -263,6 +267,11 @@ class Case:
             object.__setattr__(self, "Theta0", self.command.Theta0)
         object.__setattr__(self, "Theta0", _vec3("Theta0", self.Theta0))
         object.__setattr__(self, "omega0", _vec3("omega0", self.omega0))
+        off = np.asarray(self.initial_offset, dtype=float)
+        if off.shape != (6,) or not np.all(np.isfinite(off)):
+            raise ValueError(f"initial_offset must be 6 finite numbers [h, lon, lat, V, gamma, chi]; "
+                             f"found {self.initial_offset!r}")
+        object.__setattr__(self, "initial_offset", tuple(float(x) for x in off))
 
     @property
     def plant_vehicle(self):

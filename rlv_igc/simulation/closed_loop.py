@@ -197,7 +197,8 @@ def fly(case, *, offline=None, progress=None, kernel_backend="compiled"):
         ``retarget_taem``, ``clock``, ``guidance_period``, ``solve_floor``,
         ``first_update``, ``latency_compensation``, ``final_hold``,
         ``path_tolerance``, ``max_failed_solves``, ``t_final`` (time limit),
-        ``preset``, ``inertia_error``, ``dt``, ``record_every``.
+        ``preset``, ``inertia_error``, ``dt``, ``record_every``,
+        ``initial_offset`` (added to the truth's initial translational state).
     offline : gpm.Solution, optional
         The Step-1 solution (default :func:`offline_plan` of the case's
         vehicle and TAEM interface).
@@ -235,6 +236,7 @@ def fly(case, *, offline=None, progress=None, kernel_backend="compiled"):
                               disturbance_scale=scale, h_min=hf - STOP_TOLERANCE["h"] - 1.0,
                               backend=kernel_backend, verbose=True)
     x12 = _initial_truth(vehicle, plan)
+    x12[:6] += np.asarray(case.initial_offset)          # entry-state dispersion: the truth only
     kernel.reset(x12, 0)
     n_max = int(round(case.t_final / dt)) + 1
     rec = new_records(n_max)

@@ -9,9 +9,9 @@ from rlv_igc.vehicle.model import (
     Vehicle, HeatingModel, load_vehicle, DEFAULT_VEHICLE_PATH, EXPECTED_UNITS,
 )
 from rlv_igc.vehicle.aero import (
-    BettsAero, TableAero, load_aero_table, DEFAULT_TABLE_PATH, FULL_TABLE_PATH,
+    BettsAero, TableAero, ScaledAero, load_aero_table, DEFAULT_TABLE_PATH, FULL_TABLE_PATH,
 )
-from rlv_igc.vehicle.atmosphere import ExponentialAtmosphere
+from rlv_igc.vehicle.atmosphere import ExponentialAtmosphere, PerturbedAtmosphere
 from rlv_igc.vehicle.moments import MomentModel, TableMomentModel, SURFACES, N_SURFACES
 from rlv_igc.vehicle.constraints import (
     heat_rate, dynamic_pressure, normal_load, path_constraints, lift_drag,
@@ -21,8 +21,8 @@ from rlv_igc.vehicle.data_dir import DATA_DIR
 
 __all__ = [
     "Vehicle", "HeatingModel", "load_vehicle", "DEFAULT_VEHICLE_PATH", "EXPECTED_UNITS",
-    "BettsAero", "TableAero", "load_aero_table", "DEFAULT_TABLE_PATH", "FULL_TABLE_PATH",
-    "ExponentialAtmosphere", "MomentModel", "TableMomentModel", "SURFACES", "N_SURFACES",
+    "BettsAero", "TableAero", "ScaledAero", "load_aero_table", "DEFAULT_TABLE_PATH", "FULL_TABLE_PATH",
+    "ExponentialAtmosphere", "PerturbedAtmosphere", "MomentModel", "TableMomentModel", "SURFACES", "N_SURFACES",
     "heat_rate", "dynamic_pressure", "normal_load", "path_constraints", "lift_drag",
     "inertia_matrix", "perturbed_inertia", "DATA_DIR",
 ]

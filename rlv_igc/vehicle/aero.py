@@ -31,7 +31,7 @@ from rlv_igc.backend import is_symbolic
 from rlv_igc.vehicle.data_dir import DATA_DIR
 from rlv_igc.errors import DataFileError, DimensionError, NonFiniteError
 
-__all__ = ["BettsAero", "TableAero", "load_aero_table", "DEFAULT_TABLE_PATH", "FULL_TABLE_PATH"]
+__all__ = ["BettsAero", "TableAero", "ScaledAero", "load_aero_table", "DEFAULT_TABLE_PATH", "FULL_TABLE_PATH"]
 
 DEFAULT_TABLE_PATH = DATA_DIR / "aero_table_betts.json"
 # CL, CD and the moment tables of the surrogate vehicle (for TableMomentModel)
@@ -173,6 +173,52 @@ class TableAero:
     def CD(self, alpha, mach):
         """Drag coefficient from the ``CD`` table."""
         return self.coefficient("CD", alpha, mach)
+
+
+@dataclass(frozen=True)
+class ScaledAero:
+    """Dispersed aerodynamics: a base model's ``CL`` and ``CD`` times constant factors.
+
+    For Monte Carlo campaigns (:mod:`rlv_igc.campaign`): the truth vehicle
+    flies ``CL = CL_scale CL_base``, ``CD = CD_scale CD_base`` while the
+    guidance keeps the base model. Not in the paper.
+
+    Parameters
+    ----------
+    base : BettsAero or TableAero
+    CL_scale, CD_scale : float, optional
+        Factors (> 0) on the lift and drag coefficients.
+
+    Examples
+    --------
+    >>> base = BettsAero(-0.20704, 0.029244, 0.07854, -0.61592e-2, 0.621408e-3)
+    >>> aero = ScaledAero(base, 1.1, 0.9)
+    >>> round(float(aero.CL(np.deg2rad(40.0)) / base.CL(np.deg2rad(40.0))), 12)
+    1.1
+    >>> ScaledAero(base, 0.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: CL_scale must be finite and > 0; found 0.0
+    """
+
+    base: object
+    CL_scale: float = 1.0
+    CD_scale: float = 1.0
+
+    def __post_init__(self):
+        for name in ("CL_scale", "CD_scale"):
+            v = float(getattr(self, name))
+            if not (np.isfinite(v) and v > 0.0):
+                raise ValueError(f"{name} must be finite and > 0; found {v}")
+            object.__setattr__(self, name, v)
+
+    def CL(self, alpha, mach=None):
+        """Lift coefficient at angle of attack ``alpha`` (rad) and Mach ``mach``."""
+        return self.CL_scale * self.base.CL(alpha, mach)
+
+    def CD(self, alpha, mach=None):
+        """Drag coefficient at angle of attack ``alpha`` (rad) and Mach ``mach``."""
+        return self.CD_scale * self.base.CD(alpha, mach)
 
 
 def load_aero_table(path=None):

@@ -10,11 +10,12 @@ is a documented *surrogate*: a constant (see the data file).
 Works on numpy values and on casadi symbols.
 """
 
+import math
 from dataclasses import dataclass
 
 from rlv_igc import backend as bk
 
-__all__ = ["ExponentialAtmosphere"]
+__all__ = ["ExponentialAtmosphere", "PerturbedAtmosphere"]
 
 
 @dataclass(frozen=True)
@@ -62,3 +63,77 @@ class ExponentialAtmosphere:
     def mach(self, h, V):
         """Mach number of speed ``V`` (ft/s) at altitude ``h`` (ft)."""
         return V / self.speed_of_sound(h)
+
+
+@dataclass(frozen=True)
+class PerturbedAtmosphere:
+    """A dispersed density: a base atmosphere times a bias and a smooth profile in altitude.
+
+    ``rho(h) = rho_base(h) [1 + bias + sum_k a_k sin(2 pi h / L_k + phi_k)]``;
+    the speed of sound is the base model's. For Monte Carlo campaigns
+    (:mod:`rlv_igc.campaign`): the truth vehicle flies it, the guidance keeps
+    the nominal density. Not in the paper.
+
+    Parameters
+    ----------
+    base : ExponentialAtmosphere
+        The nominal atmosphere.
+    bias : float, optional
+        Relative density bias (e.g. +-0.15).
+    amplitudes, wavelengths, phases : tuple of floats, optional
+        ``a_k`` (relative), ``L_k`` (ft, > 0) and ``phi_k`` (rad) of the
+        profile; the same length.
+
+    Raises
+    ------
+    ValueError
+        Mismatched lengths, a wavelength <= 0, or a factor that can reach 0
+        (``1 + bias - sum |a_k| <= 0``).
+
+    Examples
+    --------
+    >>> base = ExponentialAtmosphere(0.002378, 23800.0, 1000.0)
+    >>> atm = PerturbedAtmosphere(base, 0.1, (0.05,), (40000.0,), (0.0,))
+    >>> round(float(atm.density(10000.0) / base.density(10000.0)), 6)
+    1.15
+    >>> float(atm.mach(0.0, 2000.0))
+    2.0
+    """
+
+    base: ExponentialAtmosphere
+    bias: float = 0.0
+    amplitudes: tuple = ()
+    wavelengths: tuple = ()
+    phases: tuple = ()
+
+    def __post_init__(self):
+        a, L, p = (tuple(float(x) for x in v) for v in (self.amplitudes, self.wavelengths, self.phases))
+        if not (len(a) == len(L) == len(p)):
+            raise ValueError(f"amplitudes, wavelengths and phases must have one length; found {len(a)}, {len(L)}, {len(p)}")
+        if any(not (x > 0.0) for x in L):
+            raise ValueError(f"wavelengths must be > 0 ft; found {L}")
+        if not (1.0 + self.bias - sum(abs(x) for x in a) > 0.0):
+            raise ValueError(f"density factor can reach 0: 1 + bias ({self.bias}) - sum |a_k| ({sum(map(abs, a))}) <= 0")
+        object.__setattr__(self, "bias", float(self.bias))
+        object.__setattr__(self, "amplitudes", a)
+        object.__setattr__(self, "wavelengths", L)
+        object.__setattr__(self, "phases", p)
+
+    def factor(self, h):
+        """The density factor ``rho / rho_base`` at altitude ``h`` (ft)."""
+        f = 1.0 + self.bias
+        for a, L, p in zip(self.amplitudes, self.wavelengths, self.phases):
+            f = f + a * bk.sin(2.0 * math.pi * h / L + p)
+        return f
+
+    def density(self, h):
+        """Air density at altitude ``h`` (ft), slug/ft^3."""
+        return self.base.density(h) * self.factor(h)
+
+    def speed_of_sound(self, h):
+        """Speed of sound at altitude ``h`` (ft), ft/s (the base model's)."""
+        return self.base.speed_of_sound(h)
+
+    def mach(self, h, V):
+        """Mach number of speed ``V`` (ft/s) at altitude ``h`` (ft)."""
+        return self.base.mach(h, V)

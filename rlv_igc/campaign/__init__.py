@@ -1,0 +1,22 @@
+"""Monte Carlo campaigns beyond the paper: dispersions, Dask execution, a Parquet result store.
+
+* :mod:`~rlv_igc.campaign.dispersion`: :class:`Dispersion` (the widths),
+  :func:`draw` (run ``i`` of campaign seed ``s`` from
+  ``default_rng([s, i])`` alone), :func:`dispersed_case` (nominal guidance
+  and control, dispersed truth);
+* :mod:`~rlv_igc.campaign.store`: :class:`ResultStore`, one Parquet row per
+  run, written atomically as runs finish;
+* :mod:`~rlv_igc.campaign.runner`: :func:`run_campaign` on a Dask cluster
+  (embedded ``LocalCluster`` or ``scheduler=ADDRESS``), resumable.
+
+``python -m rlv_igc campaign --runs N --out DIR`` is the command line.
+"""
+
+from rlv_igc.campaign.dispersion import Dispersion, draw, run_seed, truth_vehicle, dispersed_case, DRAW_ORDER
+from rlv_igc.campaign.store import ResultStore, flatten
+from rlv_igc.campaign.runner import CampaignSpec, run_one, run_campaign, nominal_vehicle, progress_bar
+
+__all__ = [
+    "Dispersion", "draw", "run_seed", "truth_vehicle", "dispersed_case", "DRAW_ORDER",
+    "ResultStore", "flatten", "CampaignSpec", "run_one", "run_campaign", "nominal_vehicle", "progress_bar",
+]

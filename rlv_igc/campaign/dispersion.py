@@ -1,0 +1,287 @@
+"""Dispersions of a Monte Carlo campaign: what is drawn, how, and how it reaches a :class:`Case`.
+
+A :class:`Dispersion` says how wide each dispersion is. :func:`draw` makes
+the draws of run ``index`` of a campaign with seed ``seed`` from
+``numpy.random.default_rng([seed, index])`` alone, so any run replays
+alone, in any order, on any worker. :func:`dispersed_case` turns the draws
+into a :class:`rlv_igc.simulation.Case`: the dispersions go to the *truth*
+(the flown vehicle, its inertia, the disturbance, the entry state); the
+guidance, the controller and the allocator keep the nominal vehicle.
+
+Every draw is uniform on ``centre +- half-width`` (a bounded law: the
+Sect. 4 inertia error is stated as a bound, +-30 %). The default widths
+are the issue's (aero +-10 %, moments and effectiveness +-20 %, density
++-15 % plus a smooth profile, inertia +-30 %); the entry-state and
+disturbance widths are *surrogates* (the paper gives none).
+
+Draws (all floats; the column names of the store, prefixed ``draw.``):
+
+========================  ===========================================  ==========
+``inertia_error``         truth inertia ``(1 + f) I`` (Case field)      1
+``CL_scale``, ``CD_scale``  factors on the truth's CL, CD               1
+``moment_scale``          factor on the truth's base moment
+                          coefficients ``Cm0, Cm_alpha, Cl_beta,
+                          Cn_beta`` (eq. (33))                          1
+``effectiveness_scale``   factor on the truth's control
+                          effectiveness ``B`` (eq. (30))                1
+``density_bias``          relative density bias                         1
+``density_a{k}``,         amplitude (relative) and phase (rad) of
+``density_phi{k}``        the k-th altitude harmonic                    1, rad
+``disturbance_scale``     factor on Sect. 4's moment disturbance A      1
+``dh, dV``                entry altitude and speed offsets              ft, ft/s
+``dgamma, dchi``          entry flight-path and heading offsets         rad
+``retarget_time``         Case 2's ``t_r`` (Sect. 4: U(100, 200) s)     s
+========================  ===========================================  ==========
+"""
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rlv_igc.simulation import Disturbance, flight_case
+from rlv_igc.vehicle import MomentModel, PerturbedAtmosphere, ScaledAero
+
+__all__ = ["Dispersion", "draw", "run_seed", "truth_vehicle", "dispersed_case", "DRAW_ORDER"]
+
+_D = math.pi / 180.0
+
+
+@dataclass(frozen=True)
+class Dispersion:
+    """Half-widths of the uniform dispersions of a campaign.
+
+    Parameters
+    ----------
+    inertia : float
+        Inertia error half-width, relative (Sect. 4: 0.30).
+    CL, CD : float
+        Lift and drag coefficient half-widths, relative (0.10).
+    moments : float
+        Base moment coefficients, relative (0.20).
+    effectiveness : float
+        Control effectiveness ``B``, relative (0.20).
+    density_bias : float
+        Density bias, relative (0.15).
+    density_wave : float
+        Amplitude half-width of each altitude harmonic, relative (0.03).
+    density_wavelengths : tuple of floats
+        Wavelengths of the harmonics, ft (20, 50, 120 kft; *surrogate*).
+    disturbance : float
+        Half-width of the factor on the moment disturbance around 1 (1.0:
+        the factor is in [0, 2]).
+    h, V : float
+        Entry altitude (ft, 1000) and speed (ft/s, 50) half-widths (*surrogate*).
+    gamma, chi : float
+        Entry flight-path (0.02 deg) and heading (0.2 deg) half-widths, rad
+        (*surrogate*).
+    retarget_window : tuple of 2 floats
+        Case 2's retarget time range, s (Sect. 4: ``100 (1 + eps)``, eps ~ U(0, 1)).
+
+    Examples
+    --------
+    >>> Dispersion().inertia
+    0.3
+    >>> Dispersion.none().CL
+    0.0
+    >>> Dispersion(CL=-0.1)
+    Traceback (most recent call last):
+    ...
+    ValueError: Dispersion.CL must be finite and >= 0; found -0.1
+    """
+
+    inertia: float = 0.30
+    CL: float = 0.10
+    CD: float = 0.10
+    moments: float = 0.20
+    effectiveness: float = 0.20
+    density_bias: float = 0.15
+    density_wave: float = 0.03
+    density_wavelengths: tuple = (20000.0, 50000.0, 120000.0)
+    disturbance: float = 1.0
+    h: float = 1000.0
+    V: float = 50.0
+    gamma: float = 0.02 * _D
+    chi: float = 0.2 * _D
+    retarget_window: tuple = (100.0, 200.0)
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            if f.name in ("density_wavelengths", "retarget_window"):
+                continue
+            v = getattr(self, f.name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0.0):
+                raise ValueError(f"Dispersion.{f.name} must be finite and >= 0; found {v!r}")
+            object.__setattr__(self, f.name, float(v))
+        if self.inertia >= 1.0:
+            raise ValueError(f"Dispersion.inertia must be < 1 (the truth inertia stays positive); found {self.inertia}")
+        L = tuple(float(x) for x in self.density_wavelengths)
+        if any(not (x > 0.0) for x in L):
+            raise ValueError(f"Dispersion.density_wavelengths must be > 0 ft; found {L}")
+        object.__setattr__(self, "density_wavelengths", L)
+        w = tuple(float(x) for x in self.retarget_window)
+        if len(w) != 2 or not (0.0 <= w[0] <= w[1]):
+            raise ValueError(f"Dispersion.retarget_window must be (lo, hi) with 0 <= lo <= hi s; found {w}")
+        object.__setattr__(self, "retarget_window", w)
+        if self.density_bias + len(L) * self.density_wave >= 1.0:
+            raise ValueError("Dispersion: density_bias + n_harmonics * density_wave must be < 1 (density stays > 0)")
+        for name in ("CL", "CD", "moments", "effectiveness"):
+            if getattr(self, name) >= 1.0:
+                raise ValueError(f"Dispersion.{name} must be < 1 (the factor stays > 0); found {getattr(self, name)}")
+
+    @classmethod
+    def none(cls):
+        """No dispersion at all (every draw at its centre; Case 2 still draws ``t_r``)."""
+        zero = {f.name: 0.0 for f in dataclasses.fields(cls) if f.name not in ("density_wavelengths", "retarget_window")}
+        return cls(**zero)
+
+    def to_dict(self):
+        """Plain JSON-able dict (the campaign's ``campaign.json``)."""
+        return {f.name: (list(v) if isinstance(v := getattr(self, f.name), tuple) else v)
+                for f in dataclasses.fields(self)}
+
+    @classmethod
+    def from_dict(cls, d):
+        """Inverse of :meth:`to_dict`."""
+        return cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items()})
+
+
+def _order(n_harmonics):
+    return (["inertia_error", "CL_scale", "CD_scale", "moment_scale", "effectiveness_scale", "density_bias"]
+            + [f"density_a{k}" for k in range(n_harmonics)] + [f"density_phi{k}" for k in range(n_harmonics)]
+            + ["disturbance_scale", "dh", "dV", "dgamma", "dchi", "retarget_time"])
+
+
+#: Order in which the draws are taken from the run's generator (3 harmonics).
+DRAW_ORDER = tuple(_order(3))
+
+
+def run_seed(seed, index):
+    """The integer seed of run ``index`` (recorded in its Case), from ``SeedSequence([seed, index])``.
+
+    Examples
+    --------
+    >>> run_seed(1, 0) == run_seed(1, 0) != run_seed(1, 1)
+    True
+    """
+    return int(np.random.SeedSequence([int(seed), int(index)]).generate_state(1, np.uint32)[0])
+
+
+def draw(dispersion, seed, index):
+    """The draws of run ``index`` of the campaign seeded ``seed``.
+
+    Every quantity is drawn, always in :data:`DRAW_ORDER` (one
+    ``uniform(-1, 1)`` each), from ``numpy.random.default_rng([seed,
+    index])``: a run's draws depend on nothing but ``(seed, index)`` and the
+    widths, and a zero width still consumes its number.
+
+    Parameters
+    ----------
+    dispersion : Dispersion
+    seed, index : int
+        Campaign seed and run index (>= 0).
+
+    Returns
+    -------
+    dict of str to float
+
+    Examples
+    --------
+    >>> d = draw(Dispersion(), 7, 3)
+    >>> d == draw(Dispersion(), 7, 3)
+    True
+    >>> -0.3 <= d["inertia_error"] <= 0.3
+    True
+    >>> draw(Dispersion.none(), 7, 3)["CL_scale"]
+    1.0
+    """
+    if not (isinstance(index, (int, np.integer)) and index >= 0):
+        raise ValueError(f"index must be an int >= 0; found {index!r}")
+    ds = dispersion
+    n = len(ds.density_wavelengths)
+    names = _order(n)
+    u = np.random.default_rng([int(seed), int(index)]).uniform(-1.0, 1.0, size=len(names))
+    U = dict(zip(names, (float(x) for x in u)))
+    out = {
+        "inertia_error": ds.inertia * U["inertia_error"],
+        "CL_scale": 1.0 + ds.CL * U["CL_scale"],
+        "CD_scale": 1.0 + ds.CD * U["CD_scale"],
+        "moment_scale": 1.0 + ds.moments * U["moment_scale"],
+        "effectiveness_scale": 1.0 + ds.effectiveness * U["effectiveness_scale"],
+        "density_bias": ds.density_bias * U["density_bias"],
+    }
+    for k in range(n):
+        out[f"density_a{k}"] = ds.density_wave * U[f"density_a{k}"]
+        out[f"density_phi{k}"] = math.pi * (1.0 + U[f"density_phi{k}"])
+    lo, hi = ds.retarget_window
+    out.update({
+        "disturbance_scale": 1.0 + ds.disturbance * U["disturbance_scale"],
+        "dh": ds.h * U["dh"], "dV": ds.V * U["dV"], "dgamma": ds.gamma * U["dgamma"], "dchi": ds.chi * U["dchi"],
+        "retarget_time": lo + (hi - lo) * 0.5 * (1.0 + U["retarget_time"]),
+    })
+    return out
+
+
+def truth_vehicle(nominal, draws, wavelengths=Dispersion().density_wavelengths):
+    """The flown vehicle of one run: ``nominal`` with dispersed aero, moments and density.
+
+    Parameters
+    ----------
+    nominal : Vehicle
+    draws : dict
+        From :func:`draw`.
+    wavelengths : tuple of floats, optional
+        The density harmonics' wavelengths, ft (the dispersion's).
+
+    Returns
+    -------
+    Vehicle
+        ``aero`` a :class:`~rlv_igc.vehicle.ScaledAero`, ``atmosphere`` a
+        :class:`~rlv_igc.vehicle.PerturbedAtmosphere`, ``moments`` with
+        ``Cm0, Cm_alpha, Cl_beta, Cn_beta`` times ``moment_scale`` and ``B``
+        times ``effectiveness_scale`` (the damping derivatives are nominal).
+    """
+    mm = nominal.moments
+    if not isinstance(mm, MomentModel):
+        raise ValueError(f"moment dispersions need the linear MomentModel; found {type(mm).__name__}")
+    k = draws["moment_scale"]
+    moments = dataclasses.replace(mm, Cm0=k * mm.Cm0, Cm_alpha=k * mm.Cm_alpha, Cl_beta=k * mm.Cl_beta,
+                                  Cn_beta=k * mm.Cn_beta, B=draws["effectiveness_scale"] * np.asarray(mm.B))
+    n = len(wavelengths)
+    atm = PerturbedAtmosphere(nominal.atmosphere, draws["density_bias"],
+                              tuple(draws[f"density_a{i}"] for i in range(n)), tuple(wavelengths),
+                              tuple(draws[f"density_phi{i}"] for i in range(n)))
+    return nominal.replace(aero=ScaledAero(nominal.aero, draws["CL_scale"], draws["CD_scale"]),
+                           moments=moments, atmosphere=atm, name=f"{nominal.name} (dispersed)")
+
+
+def dispersed_case(nominal, draws, *, case=1, seed=0, wavelengths=Dispersion().density_wavelengths, **kw):
+    """The :class:`~rlv_igc.simulation.Case` of one run: nominal guidance and control, dispersed truth.
+
+    Parameters
+    ----------
+    nominal : Vehicle
+        The guidance's, controller's and allocator's vehicle.
+    draws : dict
+        From :func:`draw`.
+    case : {1, 2}
+        Sect. 4 case; Case 2 retargets at ``draws["retarget_time"]``.
+    seed : int
+        The run's seed (:func:`run_seed`), recorded in the Case.
+    wavelengths : tuple of floats, optional
+    **kw
+        Further :func:`rlv_igc.simulation.flight_case` keywords (``t_final``,
+        ``preset``, ``record_every``, ...).
+
+    Returns
+    -------
+    Case
+    """
+    c = flight_case(case, vehicle=nominal, truth_vehicle=truth_vehicle(nominal, draws, wavelengths),
+                    inertia_error=draws["inertia_error"], seed=int(seed),
+                    disturbance=Disturbance(amplitude=draws["disturbance_scale"] * Disturbance().amplitude),
+                    initial_offset=(draws["dh"], 0.0, 0.0, draws["dV"], draws["dgamma"], draws["dchi"]), **kw)
+    if case == 2:
+        c = c.replace(retarget_time=float(draws["retarget_time"]))
+    return c

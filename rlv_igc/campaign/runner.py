@@ -1,0 +1,249 @@
+"""Run a campaign on Dask: one task per run, rows streamed to the store, resumable.
+
+:func:`run_campaign` opens a :class:`dask.distributed.Client` -- on an
+embedded ``LocalCluster`` of ``workers`` single-threaded worker processes
+by default, or on an existing cluster at ``scheduler`` -- submits one task
+:func:`run_one` per run index the store does not hold yet, and writes each
+row to the :class:`~rlv_igc.campaign.store.ResultStore` the moment its
+task finishes. A killed campaign rerun with the same settings flies only
+the missing indices.
+
+Per worker process, the nominal vehicle is loaded once (a module-level
+cache), so the off-line Step-1 solve of the guidance (cached per vehicle
+object by :func:`rlv_igc.simulation.closed_loop.offline_plan`, ~3 s) is
+made once per worker and reused by all its runs; each run then builds its
+own on-line NLP (the re-solve object holds the run's state) and compiles
+its own truth model (the dispersed numbers are constants of the generated
+C; ~0.5-1 s of gcc per run), in a scratch folder removed after the run so
+that a long campaign does not fill the codegen cache (~80 kB per run).
+
+A script that calls :func:`run_campaign` with the embedded cluster must
+guard its entry point with ``if __name__ == "__main__":`` (the worker
+processes are spawned and re-import the main module);
+``python -m rlv_igc campaign`` does.
+"""
+
+import math
+import os
+import socket
+import sys
+import tempfile
+import threading
+import time
+import traceback
+import uuid
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+from rlv_igc.campaign.dispersion import Dispersion, dispersed_case, draw, run_seed
+from rlv_igc.campaign.store import ResultStore, flatten
+from rlv_igc.simulation import DEFAULT_SEED, FLIGHT_PRESET
+
+__all__ = ["CampaignSpec", "run_one", "run_campaign", "nominal_vehicle", "progress_bar"]
+
+
+@dataclass(frozen=True)
+class CampaignSpec:
+    """The settings of a campaign (what ``campaign.json`` stores).
+
+    Parameters
+    ----------
+    runs : int
+        Number of runs (indices ``0 .. runs-1``).
+    seed : int, optional
+        Campaign seed; run ``i`` draws from ``default_rng([seed, i])``.
+    case : {1, 2}, optional
+        Sect. 4 case.
+    t_final : float, optional
+        Time limit of each flight, s (1500).
+    dispersion : Dispersion, optional
+    preset : str, optional
+        Gain preset (the flight preset, ``"tuned"``).
+    vehicle : str, optional
+        Vehicle data file (default: the shipped one).
+
+    Examples
+    --------
+    >>> CampaignSpec(4).settings()["case"]
+    1
+    """
+
+    runs: int
+    seed: int = DEFAULT_SEED
+    case: int = 1
+    t_final: float = 1500.0
+    dispersion: Dispersion = field(default_factory=Dispersion)
+    preset: str = FLIGHT_PRESET
+    vehicle: str = None
+
+    def __post_init__(self):
+        if not (isinstance(self.runs, int) and self.runs >= 0):
+            raise ValueError(f"runs must be an int >= 0; found {self.runs!r}")
+        if self.case not in (1, 2):
+            raise ValueError(f"case must be 1 or 2; found {self.case!r}")
+        if not (math.isfinite(self.t_final) and self.t_final > 0.0):
+            raise ValueError(f"t_final must be finite and > 0 s; found {self.t_final}")
+
+    def settings(self):
+        """JSON-able dict of the settings."""
+        return {"runs": self.runs, "seed": int(self.seed), "case": int(self.case), "t_final": float(self.t_final),
+                "dispersion": self.dispersion.to_dict(), "preset": self.preset,
+                "vehicle": None if self.vehicle is None else str(self.vehicle)}
+
+
+@lru_cache(maxsize=None)
+def nominal_vehicle(path=None):
+    """The nominal vehicle, loaded once per process (so Step 1 is solved once per worker)."""
+    from rlv_igc.vehicle import load_vehicle
+
+    return load_vehicle(path)
+
+
+_SCRATCH_LOCK = threading.Lock()
+
+
+@contextmanager
+def _scratch_codegen():
+    """One run at a time per process, its compiled truth model in a folder removed afterwards."""
+    with _SCRATCH_LOCK, tempfile.TemporaryDirectory(prefix="rlv_igc_codegen_") as d:
+        old = os.environ.get("RLV_IGC_CACHE")
+        os.environ["RLV_IGC_CACHE"] = d
+        try:
+            yield
+        finally:
+            if old is None:
+                os.environ.pop("RLV_IGC_CACHE", None)
+            else:
+                os.environ["RLV_IGC_CACHE"] = old
+
+
+def run_one(spec, index):
+    """Fly run ``index`` of ``spec``; return its store row (flat dict). Never raises for a failed flight.
+
+    The row holds ``index``, ``campaign_seed``, ``run_seed``, the draws
+    (``draw.<name>``), the flattened summary of
+    :func:`rlv_igc.simulation.closed_loop.fly`, ``worker`` (host:pid) and
+    ``error`` (None, or the traceback when the run raised; then
+    ``stop_reason`` is ``"error"`` and ``meets_taem_tolerance`` False).
+    """
+    from rlv_igc.simulation.closed_loop import fly
+
+    t0 = time.perf_counter()
+    draws = draw(spec.dispersion, spec.seed, index)
+    row = {"index": int(index), "campaign_seed": int(spec.seed), "run_seed": run_seed(spec.seed, index)}
+    row.update({f"draw.{k}": float(v) for k, v in draws.items()})
+    try:
+        case = dispersed_case(nominal_vehicle(spec.vehicle), draws, case=spec.case, seed=row["run_seed"],
+                              wavelengths=spec.dispersion.density_wavelengths, t_final=spec.t_final,
+                              preset=spec.preset, record_every=100)
+        with _scratch_codegen():
+            summary = fly(case).meta["summary"]
+        row.update(flatten(summary))
+        row["error"] = None
+    except Exception:  # a run that raises is a result too (recorded, not retried)
+        row.update({"stop_reason": "error", "meets_taem_tolerance": False, "error": traceback.format_exc()[-4000:]})
+    row["task_time_s"] = time.perf_counter() - t0
+    row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
+    return row
+
+
+def _worker_package():
+    import rlv_igc
+
+    return rlv_igc.__file__
+
+
+@contextmanager
+def _client(workers, scheduler):
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        with Client(scheduler) as c:
+            yield c
+        return
+    with LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True, dashboard_address=None) as cl, \
+            Client(cl) as c:
+        yield c
+
+
+def run_campaign(spec, out, *, workers=1, scheduler=None, progress=None, log=None):
+    """Run (or resume) a campaign; return the store.
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+    out : str or Path
+        The campaign folder (:class:`ResultStore`).
+    workers : int, optional
+        Worker processes of the embedded ``LocalCluster`` (ignored with
+        ``scheduler``).
+    scheduler : str, optional
+        Address of an existing Dask scheduler (``tcp://host:8786``).
+    progress : callable, optional
+        ``progress(done, total, row)`` after each stored row (and once at
+        the start with ``row=None``).
+    log : callable, optional
+        ``log(message)`` for one-line notices (default: nothing).
+
+    Returns
+    -------
+    ResultStore
+    """
+    from dask.distributed import as_completed
+
+    log = log or (lambda msg: None)
+    store = ResultStore(out)
+    store.check_settings(spec.settings())
+    done = store.indices() & set(range(spec.runs))
+    todo = [i for i in range(spec.runs) if i not in done]
+    if progress is not None:
+        progress(len(done), spec.runs, None)
+    if not todo:
+        store.compact()
+        return store
+    log(f"campaign: {len(done)} of {spec.runs} runs in {store.path}; flying {len(todo)}")
+    with _client(workers, scheduler) as client:
+        pkgs = sorted(set(client.run(_worker_package).values()))
+        log(f"campaign: scheduler {client.scheduler.address}, {len(client.scheduler_info()['workers'])} workers, "
+            f"rlv_igc from {', '.join(pkgs)}")
+        tag = uuid.uuid4().hex[:8]
+        futures = [client.submit(run_one, spec, i, key=f"rlv_igc-run-{tag}-{i:06d}", pure=False) for i in todo]
+        n = len(done)
+        for fut in as_completed(futures):
+            try:
+                row = fut.result()
+            except Exception as e:  # the task itself was lost (worker died): leave it for a resume
+                log(f"campaign: task {fut.key} lost: {type(e).__name__}: {e}")
+                continue
+            finally:
+                fut.release()
+            store.write(row)
+            n += 1
+            if progress is not None:
+                progress(n, spec.runs, row)
+    store.compact()
+    return store
+
+
+def progress_bar(stream=sys.stderr, width=30):
+    """A ``progress(done, total, row)`` callable drawing one updating line on ``stream``."""
+    start = time.perf_counter()
+    state = {"ok": 0, "first": None}
+
+    def show(done, total, row):
+        if row is None:
+            state["first"] = done
+        elif row.get("meets_taem_tolerance"):
+            state["ok"] += 1
+        new = done - (state["first"] or 0)
+        el = time.perf_counter() - start
+        eta = el / new * (total - done) if new else math.nan
+        bar = int(width * done / total) if total else width
+        stream.write(f"\r[{'#' * bar}{'.' * (width - bar)}] {done}/{total} runs, {state['ok']} in (35) this session, "
+                     f"{el:6.0f} s" + (f", ETA {eta:5.0f} s" if math.isfinite(eta) else ""))
+        if done == total:
+            stream.write("\n")
+        stream.flush()
+
+    return show

@@ -1,0 +1,212 @@
+"""Monte Carlo campaigns (issue 11): replayable draws, dispersed truth, the Parquet store, a real kill and resume.
+
+The draws of run ``i`` depend on ``(seed, i)`` alone; the dispersions reach
+the truth only; the store holds one row per index whatever happens; and a
+campaign killed by SIGKILL mid-way and rerun ends with exactly N runs.
+"""
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from rlv_igc.campaign import (
+    DRAW_ORDER, CampaignSpec, Dispersion, ResultStore, dispersed_case, draw, flatten, run_one, run_seed,
+    truth_vehicle,
+)
+from rlv_igc.simulation.closed_loop import fly
+from rlv_igc.simulation import flight_case
+from rlv_igc.vehicle import load_vehicle
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    return load_vehicle()
+
+
+# --- draws ----------------------------------------------------------------------
+
+def test_a_run_replays_alone_from_seed_and_index():
+    d = Dispersion()
+    forward = [draw(d, 11, i) for i in range(20)]
+    backward = [draw(d, 11, i) for i in reversed(range(20))][::-1]
+    assert forward == backward                               # order of evaluation does not matter
+    assert draw(d, 11, 7) == forward[7]                       # one run alone
+    assert forward[0] != forward[1] and draw(d, 12, 0) != forward[0]
+    assert set(forward[0]) == set(DRAW_ORDER)
+    assert run_seed(11, 7) == run_seed(11, 7) != run_seed(11, 8)
+
+
+def test_draws_stay_inside_their_widths():
+    d = Dispersion()
+    D = np.array([[draw(d, 3, i)[k] for k in DRAW_ORDER] for i in range(400)])
+    col = {k: D[:, j] for j, k in enumerate(DRAW_ORDER)}
+    assert np.max(np.abs(col["inertia_error"])) <= 0.3 and np.max(np.abs(col["inertia_error"])) > 0.25
+    for k, w in (("CL_scale", 0.1), ("CD_scale", 0.1), ("moment_scale", 0.2), ("effectiveness_scale", 0.2)):
+        assert np.max(np.abs(col[k] - 1.0)) <= w
+    assert np.max(np.abs(col["density_bias"])) <= 0.15
+    assert np.all((col["disturbance_scale"] >= 0.0) & (col["disturbance_scale"] <= 2.0))
+    assert np.all((col["retarget_time"] >= 100.0) & (col["retarget_time"] <= 200.0))   # Sect. 4's U(100, 200) s
+    assert np.max(np.abs(col["dh"])) <= 1000.0 and np.max(np.abs(col["dV"])) <= 50.0
+    # a zero width puts the draw at its centre and does not shift the others
+    none = draw(Dispersion.none(), 3, 5)
+    assert none["CL_scale"] == 1.0 and none["dh"] == 0.0
+    assert none["retarget_time"] == draw(d, 3, 5)["retarget_time"]
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"CL": -0.1}, r"Dispersion.CL must be finite and >= 0; found -0.1"),
+    ({"inertia": 1.0}, r"Dispersion.inertia must be < 1"),
+    ({"density_bias": 0.95}, r"density stays > 0"),
+    ({"retarget_window": (200.0, 100.0)}, r"retarget_window must be \(lo, hi\)"),
+])
+def test_dispersion_rejects_bad_widths(kw, match):
+    with pytest.raises(ValueError, match=match):
+        Dispersion(**kw)
+
+
+def test_dispersion_round_trips_through_json_dict():
+    d = Dispersion(CL=0.05, density_wavelengths=(1e4, 3e4))
+    assert Dispersion.from_dict(d.to_dict()) == d
+
+
+# --- dispersed case ----------------------------------------------------------------
+
+def test_dispersions_reach_the_truth_only(vehicle):
+    dr = draw(Dispersion(), 5, 2)
+    c = dispersed_case(vehicle, dr, case=2, seed=run_seed(5, 2), t_final=30.0)
+    assert c.vehicle is vehicle                                          # guidance, controller, allocator: nominal
+    tv = c.truth_vehicle
+    a = np.deg2rad(30.0)
+    assert float(tv.aero.CL(a) / vehicle.aero.CL(a)) == pytest.approx(dr["CL_scale"], rel=1e-12)
+    assert float(tv.aero.CD(a) / vehicle.aero.CD(a)) == pytest.approx(dr["CD_scale"], rel=1e-12)
+    np.testing.assert_allclose(tv.moments.B, dr["effectiveness_scale"] * vehicle.moments.B, rtol=1e-12)
+    assert tv.moments.Cm0 == pytest.approx(dr["moment_scale"] * vehicle.moments.Cm0)
+    assert tv.moments.Cl_p == vehicle.moments.Cl_p                        # damping stays nominal
+    h = np.linspace(80e3, 190e3, 7)
+    f = tv.atmosphere.density(h) / vehicle.atmosphere.density(h)
+    expect = 1.0 + dr["density_bias"] + sum(dr[f"density_a{k}"] * np.sin(2 * math.pi * h / L + dr[f"density_phi{k}"])
+                                            for k, L in enumerate(Dispersion().density_wavelengths))
+    np.testing.assert_allclose(f, expect, rtol=1e-12)
+    assert c.inertia_error == dr["inertia_error"] and c.seed == run_seed(5, 2)
+    assert c.disturbance.amplitude == pytest.approx(100.0 * dr["disturbance_scale"])
+    assert c.initial_offset == (dr["dh"], 0.0, 0.0, dr["dV"], dr["dgamma"], dr["dchi"])
+    assert c.retarget_time == dr["retarget_time"] and c.retarget_taem == "retarget"
+    # no dispersion: the truth has the nominal numbers
+    t0 = truth_vehicle(vehicle, draw(Dispersion.none(), 5, 2))
+    assert float(t0.atmosphere.density(1e5)) == pytest.approx(float(vehicle.atmosphere.density(1e5)), rel=1e-15)
+
+
+def test_initial_offset_is_validated(vehicle):
+    with pytest.raises(ValueError, match=r"initial_offset must be 6 finite numbers"):
+        flight_case(1, vehicle=vehicle, initial_offset=(1.0, 2.0))
+
+
+def test_initial_offset_moves_the_truth_only(vehicle):
+    off = (500.0, 0.0, 0.0, -20.0, np.deg2rad(0.01), np.deg2rad(0.1))
+    h0 = fly(flight_case(1, vehicle=vehicle, t_final=0.5))
+    h1 = fly(flight_case(1, vehicle=vehicle, t_final=0.5, initial_offset=off))
+    for name, k in (("h", 0), ("V", 3), ("gamma", 4), ("chi", 5)):
+        assert getattr(h1, name)[0] - getattr(h0, name)[0] == pytest.approx(off[k], rel=1e-12, abs=1e-12)
+    np.testing.assert_array_equal(h1.alpha_cmd, h0.alpha_cmd)         # same plan: the guidance did not know
+
+
+# --- store ----------------------------------------------------------------------
+
+def test_flatten_nested_summary():
+    assert flatten({"a": {"b": 1.0, "c": None}, "d": "x"}) == {"a.b": 1.0, "a.c": None, "d": "x"}
+
+
+def test_store_holds_one_row_per_index(tmp_path):
+    s = ResultStore(tmp_path)
+    for i in (3, 0, 1):
+        s.write({"index": i, "v": float(i), "error": None})
+    s.write({"index": 2, "v": 2.0, "error": "Traceback ...", "extra": 1.0})     # another schema
+    s.write({"index": 1, "v": 1.0, "error": None})                                # re-write: replaces the file
+    assert s.indices() == {0, 1, 2, 3}
+    s.compact()
+    # a kill between the batch write and the removal of the run files leaves duplicates on disk ...
+    s.write({"index": 2, "v": 2.0, "error": None})
+    t = s.read()
+    idx = t.column("index").to_pylist()
+    assert idx == [0, 1, 2, 3]                                                    # ... which reading drops
+    s.compact()
+    assert len(list(s.runs.glob("*.parquet"))) == 1
+    assert pq.read_table(s.runs).num_rows == 4                                    # plain pyarrow reads the folder
+    assert not list(s.runs.glob(".*"))                                            # no temporary files left
+
+
+def test_store_refuses_another_campaign(tmp_path):
+    s = ResultStore(tmp_path)
+    s.check_settings(CampaignSpec(4, seed=1).settings())
+    s.check_settings(CampaignSpec(8, seed=1).settings())                          # more runs: a resume
+    assert s.settings()["runs"] == 8
+    with pytest.raises(ValueError, match=r"other settings \(differing: \['seed'\]\)"):
+        s.check_settings(CampaignSpec(4, seed=2).settings())
+
+
+# --- one run --------------------------------------------------------------------
+
+def test_run_one_replays_and_records_errors():
+    spec = CampaignSpec(4, seed=9, t_final=2.0)
+    a, b = run_one(spec, 3), run_one(spec, 3)
+    assert a["error"] is None and a["stop_reason"] == "time_limit"
+    assert a["index"] == 3 and a["run_seed"] == run_seed(9, 3) and a["draw.CL_scale"] == draw(spec.dispersion, 9, 3)["CL_scale"]
+    timing = {"wall_time_s", "task_time_s", "solve_time_s.mean", "solve_time_s.median", "solve_time_s.max"}
+    assert {k: v for k, v in a.items() if k not in timing} == {k: v for k, v in b.items() if k not in timing}
+    bad = run_one(CampaignSpec(1, vehicle="/nonexistent/vehicle.toml", t_final=2.0), 0)
+    assert bad["stop_reason"] == "error" and not bad["meets_taem_tolerance"] and "DataFileError" in bad["error"]
+
+
+# --- the real thing: kill a campaign, resume it -----------------------------------
+
+def _campaign(out, runs, **popen):
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    cmd = [sys.executable, "-m", "rlv_igc", "campaign", "--runs", str(runs), "--t-final", "30", "--out", str(out),
+           "--workers", "2", "--seed", "5"]
+    return subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True, **popen)
+
+
+@pytest.mark.slow
+def test_a_killed_campaign_resumes_to_exactly_n_runs(tmp_path):
+    out = tmp_path / "camp"
+    p = _campaign(out, 6)
+    runs = out / "runs"
+    deadline = time.monotonic() + 240
+    try:
+        while time.monotonic() < deadline and p.poll() is None:
+            if runs.is_dir() and list(runs.glob("run-*.parquet")):
+                break
+            time.sleep(0.2)
+        assert p.poll() is None, f"the campaign ended before it could be killed:\n{p.communicate()[1][-3000:]}"
+        os.killpg(p.pid, signal.SIGKILL)              # the CLI, the scheduler and the workers: no clean-up
+        p.wait(30)
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait(30)
+    before = ResultStore(out).indices()
+    assert 1 <= len(before) < 6
+    q = _campaign(out, 6)
+    stdout, stderr = q.communicate(timeout=300)
+    assert q.returncode == 0, stderr[-3000:]
+    assert f"flying {6 - len(before)}" in stderr                           # finished runs were not redone
+    assert f"rlv_igc from {ROOT / 'rlv_igc' / '__init__.py'}" in stderr     # the workers import this tree
+    t = ResultStore(out).read()
+    idx = pq.read_table(out / "runs").column("index").to_pylist()
+    assert sorted(idx) == list(range(6))                                   # on disk: exactly 6, none duplicated
+    assert t.column("index").to_pylist() == list(range(6))
+    rows = t.to_pylist()
+    assert all(r["error"] is None and r["stop_reason"] == "time_limit" for r in rows)
+    assert [r["draw.inertia_error"] for r in rows] == [draw(Dispersion(), 5, i)["inertia_error"] for i in range(6)]
+    assert "6/6 runs stored" in stdout
