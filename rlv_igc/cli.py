@@ -285,7 +285,9 @@ def _campaign_arguments(p):
     p.add_argument("--seed", type=int, default=20261213, metavar="S", help="campaign seed (20261213)")
     p.add_argument("--case", type=int, choices=(1, 2), default=1, help="Sect. 4 case (1)")
     p.add_argument("--t-final", type=float, default=1500.0, metavar="S", help="time limit of each flight, s (1500)")
-    p.add_argument("--no-dispersion", action="store_true", help="fly every run with the nominal truth")
+    p.add_argument("--dispersion", choices=("full", "paper", "none"), default="full",
+                   help="full: every dispersion at its default width (rlv_igc.campaign.Dispersion); paper: the "
+                        "paper's uncertainty classes only (inertia +-30 %%, disturbance amplitude); none: nominal truth")
 
 
 def _campaign_run(args):
@@ -301,7 +303,7 @@ def _campaign_run(args):
     signal.signal(signal.SIGTERM, _term)
     workers = args.workers or max(1, len(os.sched_getaffinity(0)))
     spec = CampaignSpec(args.runs, seed=args.seed, case=args.case, t_final=args.t_final,
-                        dispersion=Dispersion.none() if args.no_dispersion else Dispersion())
+                        dispersion={"full": Dispersion, "paper": Dispersion.paper, "none": Dispersion.none}[args.dispersion]())
     store = run_campaign(spec, args.out, workers=workers, scheduler=args.scheduler, progress=progress_bar(sys.stderr),
                          log=lambda m: print(m, file=sys.stderr, flush=True))
     rows = [r for r in store.rows() if r["index"] < spec.runs]

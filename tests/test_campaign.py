@@ -74,6 +74,14 @@ def test_dispersion_rejects_bad_widths(kw, match):
         Dispersion(**kw)
 
 
+def test_paper_dispersion_draws_inertia_and_disturbance_only():
+    d = draw(Dispersion.paper(), 4, 1)
+    assert d["inertia_error"] != 0.0 and d["disturbance_scale"] != 1.0
+    assert d["CL_scale"] == d["CD_scale"] == d["moment_scale"] == d["effectiveness_scale"] == 1.0
+    assert d["density_bias"] == d["dh"] == d["dV"] == 0.0
+    assert d["inertia_error"] == draw(Dispersion(), 4, 1)["inertia_error"]      # the same run's inertia
+
+
 def test_dispersion_round_trips_through_json_dict():
     d = Dispersion(CL=0.05, density_wavelengths=(1e4, 3e4))
     assert Dispersion.from_dict(d.to_dict()) == d

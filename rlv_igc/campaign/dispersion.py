@@ -85,6 +85,8 @@ class Dispersion:
     0.3
     >>> Dispersion.none().CL
     0.0
+    >>> Dispersion.paper().inertia, Dispersion.paper().CL
+    (0.3, 0.0)
     >>> Dispersion(CL=-0.1)
     Traceback (most recent call last):
     ...
@@ -135,6 +137,15 @@ class Dispersion:
         """No dispersion at all (every draw at its centre; Case 2 still draws ``t_r``)."""
         zero = {f.name: 0.0 for f in dataclasses.fields(cls) if f.name not in ("density_wavelengths", "retarget_window")}
         return cls(**zero)
+
+    @classmethod
+    def paper(cls):
+        """The paper's uncertainty classes only: inertia (+-30 %) and the disturbance amplitude (factor in [0, 2])."""
+        return cls.none().replace(inertia=cls.inertia, disturbance=cls.disturbance)
+
+    def replace(self, **changes):
+        """A copy with some widths changed."""
+        return dataclasses.replace(self, **changes)
 
     def to_dict(self):
         """Plain JSON-able dict (the campaign's ``campaign.json``)."""
