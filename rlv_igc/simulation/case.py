@@ -191,8 +191,11 @@ class Case:
         ``max_failed_solves`` (default 5), ``command_gain`` (``k_alpha =
         k_sigma`` of eq. (13), 1/s: the attitude loop receives
         ``Theta*_dot = u* + k (Theta* - Theta)``; default 0, errata C2),
-        ``guidance_options`` (casadi
-        nlpsol options of the re-solves, as (key, value) pairs).
+        ``guidance_options`` (casadi nlpsol options of the re-solves, as
+        (key, value) pairs), ``initial_offset`` (6 numbers added to the
+        truth's initial ``[h, lon, lat, V, gamma, chi]``, ft, rad, ft/s, rad:
+        an entry-state dispersion the guidance learns of only by measuring
+        it; default 0).
 
     Examples
     --------
@@ -233,6 +236,7 @@ class Case:
     max_failed_solves: int = 5
     guidance_options: tuple = ()
     command_gain: float = 0.0
+    initial_offset: tuple = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
     def __post_init__(self):
         if self.plant not in PLANTS:
@@ -269,6 +273,11 @@ class Case:
             object.__setattr__(self, "Theta0", self.command.Theta0)
         object.__setattr__(self, "Theta0", _vec3("Theta0", self.Theta0))
         object.__setattr__(self, "omega0", _vec3("omega0", self.omega0))
+        off = np.asarray(self.initial_offset, dtype=float)
+        if off.shape != (6,) or not np.all(np.isfinite(off)):
+            raise ValueError(f"initial_offset must be 6 finite numbers [h, lon, lat, V, gamma, chi]; "
+                             f"found {self.initial_offset!r}")
+        object.__setattr__(self, "initial_offset", tuple(float(x) for x in off))
 
     @property
     def plant_vehicle(self):
