@@ -184,7 +184,7 @@ class Case:
         (fixed-clock Delta T, s, default 1), ``solve_floor`` (smallest
         measured Delta T, s), ``first_update`` (t1 of Step 2, s, default 15),
         ``latency_compensation`` (default True), ``final_hold`` (no
-        re-solves once the plan has less than this left, s, default 20,
+        re-solves once the plan has less than this left, s, default 5,
         *surrogate*), ``path_tolerance`` (relative excess over a path limit
         that stops the run, default 0.02), ``path_margin`` (the guidance plans
         against limits lowered by this fraction, default 0.02, *surrogate*),
@@ -230,7 +230,7 @@ class Case:
     solve_floor: float = 0.0
     first_update: float = GUIDANCE_FIRST_UPDATE
     latency_compensation: bool = True
-    final_hold: float = 20.0
+    final_hold: float = 5.0
     path_tolerance: float = 0.02
     path_margin: float = 0.02
     max_failed_solves: int = 5

@@ -29,9 +29,9 @@ Tasks at rates (Sect. 3.1 Steps 1-3, Sect. 3.3, Sect. 3.4):
   the paper's disturbance at the stage times, truth inertia ``(1 + f) I``)
   -- the compiled kernel :class:`rlv_igc.simulation.fastloop.ClosedLoopKernel`.
 * **End of flight**: re-solves stop once the active plan has less than
-  ``final_hold`` s to go (the on-line mesh over a horizon of a few
-  seconds is ill-conditioned and its last solves chatter, as the paper
-  notes); the loop then tracks the last plan to the interface.
+  ``final_hold`` s to go (default 5 s: the on-line mesh over a horizon of
+  a few seconds is ill-conditioned and its last solves chatter, as the
+  paper notes); the loop then tracks the last plan to the interface.
 
 Stop rules: (35) at the TAEM interface (``|h - h_f| <= 30 ft``,
 ``|V - V_f| <= 3 ft/s``, ``|gamma - gamma_f| <= 0.1 deg``) -- the paper's
