@@ -22,7 +22,9 @@ guidance command; it returns ``M`` to be held (zero-order hold) until the
 next sample. Inside a step: (i) compute ``sigma_o``, ``omega*`` (23),
 ``omega*_dot``, ``sigma_i`` and ``M`` (25) from the states at this
 sample; (ii) advance the observers (22), (24) and the integrators
-``x2o``, ``x2i`` by one explicit-Euler step with the sample's values.
+``x2o``, ``x2i`` by one explicit-Euler step with the sample's values;
+(iii) commit, only if every new state is finite (a failed step leaves
+the controller as it was).
 
 Command derivatives. ``Theta*_dot`` is an input: the guidance integrates
 its virtual control ``u = [alpha_dot, sigma_dot]`` (Sect. 3.1, eq. (13)),
@@ -68,6 +70,25 @@ __all__ = [
 #: Sampling period of the rotational loop, s (Sect. 4: "5 ms").
 SAMPLE_TIME = T_SAMPLE
 
+
+
+def _working_copy(obj):
+    """A shallow copy of ``obj`` whose ndarray attributes are copies too.
+
+    The step advances the copy and commits it with ``vars(obj).update``;
+    the ndarray copies matter because e.g. the differentiator updates its
+    state array in place.
+    """
+    new = object.__new__(type(obj))
+    new.__dict__ = {key: val.copy() if isinstance(val, np.ndarray) else val
+                    for key, val in vars(obj).items()}
+    return new
+
+
+def _check_finite(name, a):
+    if not np.all(np.isfinite(a)):
+        raise NonFiniteError(f"{name} is not finite after this sample (overflow); found {a}. "
+                             "The controller state is left as before the call")
 
 
 def _vec3(name, x):
@@ -215,9 +236,16 @@ class AttitudeController:
         Raises
         ------
         NonFiniteError
-            If any input is NaN or infinite.
+            If any input is NaN or infinite, or a moment or a new observer,
+            differentiator or integrator state overflows (absurd inputs).
         SingularityError
             If ``|cos(beta)| < cos_beta_min`` (R of eq. (19) singular).
+
+        Notes
+        -----
+        A step that raises changes nothing: it computes on copies of the
+        states and commits them only when all are finite, so the next call
+        with normal inputs behaves as if the failed one never happened.
         """
         if not math.isfinite(t):
             raise NonFiniteError(f"t must be finite; found {t}")
@@ -228,25 +256,30 @@ class AttitudeController:
         check_beta(Theta[1], self.cos_beta_min)
         g, h, I, I_inv = self.gains, self.dt, self.I, self.I_inv
         p = g.p
+        # The step works on copies of the observers and the differentiator
+        # and commits them only once every new state is finite: a step that
+        # raises leaves the controller exactly as it was (no latching on inf).
+        obs_o = _working_copy(self.outer_observer)
+        obs_i = _working_copy(self.inner_observer)
+        diff = _working_copy(self.differentiator)
 
         # ---- outer loop: eqs. (20), (22), (23)
         R = R_matrix(Theta[0], Theta[1])
         sigma_o = Theta - Theta_cmd
-        obs_o = self.outer_observer
         if obs_o.z1 is None:
             obs_o.reset(sigma_o)
         dF1_hat = obs_o.estimate if self.use_observers else np.zeros(3)
         v = Theta_cmd_dot - g.K1o * pow_vec(sigma_o, p) + self.x2o - dF1_hat
         omega_star = np.linalg.solve(R, v)                          # eq. (23)
+        _check_finite("omega* (23)", omega_star)
 
         # ---- omega*_dot: Levant differentiator on the sampled omega*
-        if self.differentiator.z is None:
-            self.differentiator.reset(omega_star)
-        omega_star_dot = self.differentiator.update(omega_star)
+        if diff.z is None:
+            diff.reset(omega_star)
+        omega_star_dot = diff.update(omega_star)
 
         # ---- inner loop: eqs. (21), (24), (25)
         sigma_i = omega - omega_star
-        obs_i = self.inner_observer
         if obs_i.z1 is None:
             obs_i.reset(sigma_i)
         dF2_hat = obs_i.estimate if self.use_observers else np.zeros(3)
@@ -256,19 +289,30 @@ class AttitudeController:
         if not np.all(np.isfinite(M)):   # cannot happen for finite inputs; never return NaN
             raise NonFiniteError(f"computed moments are not finite: {M}")
 
-        # ---- diagnostics at this sample
-        s = self.state
-        s.sigma_o, s.sigma_i = sigma_o, sigma_i
-        s.omega_star, s.omega_star_dot = omega_star, omega_star_dot
-        s.dF1_hat, s.dF2_hat = dF1_hat.copy(), dF2_hat.copy()
-        s.x2o, s.x2i = self.x2o.copy(), self.x2i.copy()
+        # ---- diagnostics at this sample (committed below)
+        s = ControllerState(sigma_o=sigma_o, sigma_i=sigma_i, omega_star=omega_star,
+                            omega_star_dot=omega_star_dot, dF1_hat=dF1_hat.copy(),
+                            dF2_hat=dF2_hat.copy(), x2o=self.x2o.copy(), x2i=self.x2i.copy())
 
         # ---- advance states one explicit-Euler step
         obs_o.update(sigma_o, R @ omega - Theta_cmd_dot)             # eq. (22)
         obs_i.update(sigma_i, -gyro - omega_star_dot + I_inv @ M)    # eq. (24)
+        x2o, x2i = self.x2o, self.x2i
         if self.use_integrators:
-            self.x2o = self.x2o - h * g.K2o * p * pow_vec(sigma_o, 2.0 * p - 1.0)   # eq. (23)
-            self.x2i = self.x2i - h * g.K2i * p * pow_vec(sigma_i, 2.0 * p - 1.0)   # eq. (25)
+            x2o = x2o - h * g.K2o * p * pow_vec(sigma_o, 2.0 * p - 1.0)   # eq. (23)
+            x2i = x2i - h * g.K2i * p * pow_vec(sigma_i, 2.0 * p - 1.0)   # eq. (25)
+        new_states = [val for obj in (obs_o, obs_i, diff) for val in vars(obj).values()
+                      if isinstance(val, np.ndarray)]
+        if not all(np.isfinite(val).all() for val in new_states + [x2o, x2i]):
+            raise NonFiniteError("an observer, differentiator or integrator state overflowed "
+                                 "in this sample; the controller state is left as before the call")
+
+        # ---- commit: nothing above has changed the controller
+        vars(self.outer_observer).update(vars(obs_o))
+        vars(self.inner_observer).update(vars(obs_i))
+        vars(self.differentiator).update(vars(diff))
+        self.x2o, self.x2i = x2o, x2i
+        self.state = s
         self.t_last = t
         return M
 
