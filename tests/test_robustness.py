@@ -74,3 +74,71 @@ def test_failed_controller_step_leaves_state_unchanged(preset, bad):
     _assert_same_state(before, _controller_state(c))
     for k, s in enumerate(samples[2:], start=2):      # same numbers as a controller never hit
         np.testing.assert_array_equal(c.step(k * c.dt, *s), ref.step(k * ref.dt, *s))
+
+
+# ----------------------------------------------------------------------------- allocation
+from rlv_igc.allocation import AllocationResult, Status, allocate_active_set  # noqa: E402
+
+_B = np.array([[1.0, -1.0, 0.0], [0.0, 0.0, 1.0]])
+_LIM = np.full(3, 0.5)
+
+
+def _assert_success_is_sound(res, lower, upper):
+    if res.success:
+        assert np.isfinite(res.delta).all() and np.isfinite(res.residual)
+        assert np.all(res.delta >= lower) and np.all(res.delta <= upper)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+@pytest.mark.parametrize("where", ["delta", "active_set"])
+def test_nonfinite_or_invalid_warm_start_is_refused(bad, where):
+    """A warm start holding NaN/inf (or an active set outside {-1, 0, 1}) raises.
+
+    Failed before the fix: NaN deflections came back with ``success=True``.
+    """
+    good = allocate_active_set(_B, [0.4, 0.2], -_LIM, _LIM)
+    if where == "delta":
+        ws = AllocationResult(np.array([bad, 0.0, 0.0]), good.status, good.residual, good.cost,
+                              1, good.active_set)
+        err = NonFiniteError
+    else:
+        ws = AllocationResult(good.delta, good.status, good.residual, good.cost, 1,
+                              np.array([0, 3 if np.isnan(bad) else 2, 0]))
+        err = ValueError
+    with pytest.raises(err, match="warm_start"):
+        allocate_active_set(_B, [0.4, 0.2], -_LIM, _LIM, warm_start=ws)
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-200, 1e-160, 1e160, 1e200, 1e300])
+@pytest.mark.parametrize("what", ["B_and_m", "m", "limits", "B"])
+def test_attainment_does_not_overflow(scale, what):
+    """Scaling B and m, or the limits, by 1e+-300 gives the same answer.
+
+    Failed before the fix: with B ~ 1e300 the scaled norm overflowed, the
+    deflections came back 0 and ATTAINED with an infinite residual.
+    """
+    m = np.array([0.4, 0.2])
+    B, lo, hi = _B.copy(), -_LIM, _LIM
+    ref = allocate_active_set(B, m, lo, hi)
+    if what == "B_and_m":
+        B, m = B * scale, m * scale
+    elif what == "limits":
+        lo, hi, m = lo * scale, hi * scale, m * scale
+    elif what == "m":
+        m = m * scale
+    else:
+        B = B * scale
+    res = allocate_active_set(B, m, lo, hi)
+    _assert_success_is_sound(res, lo, hi)
+    assert np.isfinite(res.residual)
+    if what == "B_and_m":
+        assert res.status is ref.status
+        np.testing.assert_allclose(res.delta, ref.delta, rtol=1e-12, atol=1e-15)
+    elif what == "limits":
+        assert res.status is ref.status
+        np.testing.assert_allclose(res.delta, ref.delta * scale, rtol=1e-12, atol=0.0)
+    elif what == "m":
+        # a far unattainable (saturated) or a negligible (attained, ~0) moment
+        assert res.status is (Status.SATURATED if scale > 1 else Status.ATTAINED)
+    else:
+        assert res.status is (Status.ATTAINED if scale > 1 else Status.SATURATED)

@@ -480,6 +480,25 @@ ERR_ORDER = 2  # lower[i] > upper[i]
 
 
 @njit(cache=True)
+def _norm2(a):
+    """Euclidean (Frobenius) norm that neither overflows nor underflows.
+
+    The plain ``sqrt(sum(a*a))`` is used when the sum of squares lies well
+    inside the float range (the same bits as before for any practical
+    input); otherwise the entries are divided by ``max|a|`` first, which
+    keeps the norm finite up to ``sqrt(n) * 1.8e308``.
+    """
+    ss = np.sum(a * a)
+    if 1e-280 < ss < 1e280:
+        return np.sqrt(ss)
+    amax = np.max(np.abs(a)) if a.size > 0 else 0.0
+    if amax == 0.0 or not np.isfinite(amax):
+        return amax
+    q = a / amax
+    return amax * np.sqrt(np.sum(q * q))
+
+
+@njit(cache=True)
 def check_inputs(B, m, lo, hi):
     """First non-finite entry or ``lower > upper``: ``(err, arg, index)``.
 
@@ -551,7 +570,7 @@ def reduce_problem(B, m, lo, hi, Wd, Lt, fixed, fixed_val):
             for q in range(nr):
                 s_ += Lt[r, q] * B[q, free[j]]
             A[r, j] = s_
-    s = np.sqrt(np.sum(A * A))
+    s = _norm2(A)
     b = _mv(Lt, rhs)
     if s > 0.0:
         A /= s
@@ -601,7 +620,7 @@ def finish_allocation(B, m, Wd, Lt, free, fixed_val, x, lo_f, hi_f):
     for j in range(free.shape[0]):
         delta[free[j]] = min(max(x[j], lo_f[j]), hi_f[j])
     r = _mv(Lt, _mv(B, delta) - m)
-    residual = np.sqrt(np.sum(r * r))
+    residual = _norm2(r)
     cost = np.sum(delta * _mv(Wd, delta))
     bound = 0.0
     for j in range(free.shape[0]):

@@ -91,6 +91,8 @@ __all__ = [
 #: ``||W_M^(1/2) B_free||_F * max|limit|`` (the largest moment the free
 #: surfaces can produce, up to a factor). 1e-6 sits above the reference
 #: solver's accuracy (~1e-9) and far below any physically relevant error.
+#: The test is ``residual / scale <= ATTAIN_RTOL * max|limit|``, with both
+#: norms computed without overflow, so B or limits near 1e300 decide right.
 ATTAIN_RTOL = 1e-6
 
 #: Iteration limit of the active set over both phases; QCAT's default
@@ -166,8 +168,14 @@ class AllocationResult:
 
     @property
     def success(self):
-        """True when ``delta`` solves (34) and the surfaces have authority."""
-        return self.status in (Status.ATTAINED, Status.SATURATED)
+        """True when ``delta`` solves (34) and the surfaces have authority.
+
+        The allocators report success only with finite deflections within
+        the limits (stuck surfaces excepted) and a finite residual; a
+        result that is not (e.g. built by hand) never counts as success.
+        """
+        return (self.status in (Status.ATTAINED, Status.SATURATED)
+                and bool(np.isfinite(self.delta).all()) and bool(np.isfinite(self.residual)))
 
 
 class _Reduced(NamedTuple):
@@ -311,17 +319,37 @@ def _reduce(B, m, lower, upper, W_delta, W_m, failed, stuck):
     return _Reduced(k, free, val, A, b, lo, hi, H, h, s, B, m, Lt, W_delta)
 
 
+def _check_warm_start(warm_start, k):
+    """A warm start must be a sound result of the same size."""
+    delta = np.asarray(warm_start.delta)
+    active = np.asarray(warm_start.active_set)
+    if delta.shape != (k,):
+        raise DimensionError(f"warm_start.delta must have shape ({k},); found {delta.shape}")
+    if active.shape != (k,):
+        raise DimensionError(f"warm_start.active_set must have shape ({k},); found {active.shape}")
+    _check_finite("warm_start.delta", delta.astype(float))
+    if not np.isin(active, (-1, 0, 1)).all():
+        raise ValueError(f"warm_start.active_set must hold -1, 0 or +1; found {active.tolist()}")
+
+
 def _finish(red, x, iterations, active, status=None, message=""):
     """Assemble the full deflection vector, residual, cost and status."""
     delta, residual, cost, bound = finish_allocation(red.B, red.m, red.W_delta, red.Lt, red.free,
                                                      red.fixed_val, x, red.lo, red.hi)
     ws = np.zeros(red.k, dtype=np.int8)
     ws[red.free] = np.sign(active)
-    if status is None:
+    x_free = delta[red.free]
+    sound = (np.isfinite(delta).all() and np.isfinite(residual)
+             and bool(np.all(x_free >= red.lo)) and bool(np.all(x_free <= red.hi)))
+    if not sound:   # success implies finite deflections within the limits, finite residual
+        status = Status.SOLVER_ERROR
+        message = (f"non-finite or out-of-limit result (residual {residual}): the moment "
+                   f"or B delta overflows the float range; {message}".rstrip("; "))
+    elif status is None:
         if red.scale == 0.0:
             status = Status.NO_AUTHORITY
             message = "no control authority: all surfaces failed/stuck or B columns zero"
-        elif residual <= ATTAIN_RTOL * red.scale * bound:
+        elif residual / red.scale <= ATTAIN_RTOL * bound:   # a product could overflow
             status = Status.ATTAINED
         else:
             status = Status.SATURATED
@@ -419,9 +447,7 @@ def allocate_active_set(B, m, lower, upper, W_delta=None, W_m=None, *, failed=No
     if warm_start is not None:
         if not isinstance(warm_start, AllocationResult):
             raise TypeError(f"warm_start must be an AllocationResult; found {type(warm_start).__name__}")
-        if warm_start.delta.shape != (red.k,):
-            raise DimensionError(
-                f"warm_start.delta must have shape ({red.k},); found {warm_start.delta.shape}")
+        _check_warm_start(warm_start, red.k)
         ws = np.sign(warm_start.active_set[red.free]).astype(np.int8)
         x = warm_start.delta[red.free].astype(float)
     else:
