@@ -834,7 +834,7 @@ def run_samples(fn, x, k0, dt, dist_scale, P, S, Theta_cmd, Theta_cmd_dot,
             if acode == 0:
                 if s == 0.0:
                     acode = 2
-                elif residual <= ATTAIN_RTOL * s * bound:
+                elif residual / s <= ATTAIN_RTOL * bound:   # as two_stage._finish: no overflow
                     acode = 0
                 else:
                     acode = 1
