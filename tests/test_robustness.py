@@ -142,3 +142,67 @@ def test_attainment_does_not_overflow(scale, what):
         assert res.status is (Status.SATURATED if scale > 1 else Status.ATTAINED)
     else:
         assert res.status is (Status.ATTAINED if scale > 1 else Status.SATURATED)
+
+
+# ----------------------------------------------------------------------------- aero decks
+import casadi as ca  # noqa: E402
+
+from rlv_igc.vehicle.aero import FULL_TABLE_PATH, load_aero_table  # noqa: E402
+
+_DECKS = {"betts": load_aero_table(), "full": load_aero_table(FULL_TABLE_PATH)}
+# (where along alpha, where along Mach): -1 below the grid, 0 inside, +1 above
+_EDGES = [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)]
+
+
+def _outside(tab, ia, im, eps):
+    a, m = tab.alpha_grid, tab.mach_grid
+    pick = {-1: (a[0] - eps, a[0]), 0: (0.5 * (a[0] + a[-1]),) * 2, 1: (a[-1] + eps, a[-1])}[ia]
+    pickm = {-1: (m[0] - eps, m[0]), 0: (0.5 * (m[0] + m[-1]),) * 2, 1: (m[-1] + eps, m[-1])}[im]
+    return pick, pickm
+
+
+@pytest.mark.parametrize("deck", sorted(_DECKS))
+@pytest.mark.parametrize("edge", _EDGES, ids=[f"a{a:+d}m{m:+d}" for a, m in _EDGES])
+@pytest.mark.parametrize("eps", [1e-9, 1e-3, 1.0])
+def test_table_is_clamped_outside_its_grid(deck, edge, eps):
+    """Just outside any edge or corner the deck holds its edge value.
+
+    Failed before the fix: casadi's B-spline returned exactly 0 lift and
+    drag (and 0 gradient) outside the grid.
+    """
+    tab = _DECKS[deck]
+    (a_out, a_edge), (m_out, m_edge) = _outside(tab, *edge, eps)
+    x = ca.MX.sym("x", 2)
+    for name in tab.names:
+        at_edge = tab.coefficient(name, a_edge, m_edge)
+        assert tab.coefficient(name, a_out, m_out) == at_edge, name
+        sym = ca.Function("f", [x], [tab.coefficient(name, x[0], x[1])])
+        assert float(sym([a_out, m_out])) == pytest.approx(at_edge, rel=1e-14, abs=1e-15), name
+    assert tab.CD(a_out, m_out) > 0.0
+    assert not tab.contains(a_out, m_out) and tab.contains(a_edge, m_edge)
+
+
+@pytest.mark.parametrize("deck", sorted(_DECKS))
+def test_clamping_keeps_values_and_derivatives_inside_the_grid(deck):
+    """On the closed grid (edges included) the deck is the raw B-spline."""
+    tab = _DECKS[deck]
+    a, m = tab.alpha_grid, tab.mach_grid
+    pts = [(a[0], m[0]), (a[-1], m[-1]), (a[0], m[-1]), (0.3 * a[-1], 0.7 * m[-1]), (a[1], m[2])]
+    x = ca.MX.sym("x", 2)
+    for name in tab.names:
+        raw = tab._fun[name](x)
+        clamped = tab.coefficient(name, x[0], x[1])
+        f = ca.Function("f", [x], [raw, ca.jacobian(raw, x), clamped, ca.jacobian(clamped, x)])
+        for p in pts:
+            v_raw, j_raw, v_cl, j_cl = (np.array(o) for o in f(list(p)))
+            np.testing.assert_array_equal(v_cl, v_raw)
+            np.testing.assert_array_equal(j_cl, j_raw)
+            assert float(tab.coefficient(name, *p)) == v_raw.item()
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_table_refuses_nonfinite_points(bad):
+    with pytest.raises(NonFiniteError, match="alpha"):
+        _DECKS["betts"].CD(bad, 10.0)
+    with pytest.raises(NonFiniteError, match="mach"):
+        _DECKS["betts"].CL(0.5, [10.0, bad])

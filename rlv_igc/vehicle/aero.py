@@ -95,8 +95,15 @@ class TableAero:
 
     Notes
     -----
-    Outside the grid the B-spline extrapolates; callers should keep alpha
-    and Mach within the grid (bounds in the optimiser).
+    Outside the grid the deck is *clamped*: ``alpha`` and Mach are moved to
+    the nearest grid edge before interpolation, so a coefficient is held at
+    its edge value (zero gradient along the clamped direction). casadi's
+    B-spline alone returns exactly 0 outside its grid, which would switch
+    lift and drag off just below ``alpha = alpha_grid[0]`` or above the top
+    Mach; clamping never does. Inside the closed grid the values and the
+    derivatives are the B-spline's, unchanged. Keep alpha and Mach within
+    the grid where accuracy matters (bounds in the optimiser); use
+    :meth:`contains` to check.
 
     Examples
     --------
@@ -155,9 +162,14 @@ class TableAero:
         if name not in self._fun:
             raise KeyError(f"no table named {name!r}; have {self.names}")
         f = self._fun[name]
+        (a0, a1), (m0, m1) = self.alpha_grid[[0, -1]], self.mach_grid[[0, -1]]
         if is_symbolic(alpha, mach):
-            return f(ca.vertcat(alpha, mach))
+            return f(ca.vertcat(_clamp_symbolic(alpha, a0, a1), _clamp_symbolic(mach, m0, m1)))
         aa, mm = np.broadcast_arrays(np.asarray(alpha, dtype=float), np.asarray(mach, dtype=float))
+        for arg, v in (("alpha", aa), ("mach", mm)):
+            if not np.all(np.isfinite(v)):
+                raise NonFiniteError(f"{arg} must be finite to evaluate table {name!r}; found {v}")
+        aa, mm = np.clip(aa, a0, a1), np.clip(mm, m0, m1)       # clamped extrapolation
         shape = aa.shape
         pts = np.vstack([aa.ravel(), mm.ravel()])
         if pts.shape[1] == 1:
@@ -166,6 +178,19 @@ class TableAero:
             out = np.array(f.map(pts.shape[1])(pts)).ravel()
         return out.reshape(shape) if shape else out[0]
 
+    def contains(self, alpha, mach):
+        """True where ``(alpha, mach)`` lies in the closed grid (no clamping).
+
+        Examples
+        --------
+        >>> tab = load_aero_table()
+        >>> tab.contains(np.deg2rad([-1.0, 40.0]), 10.0).tolist()
+        [False, True]
+        """
+        aa, mm = np.broadcast_arrays(np.asarray(alpha, dtype=float), np.asarray(mach, dtype=float))
+        return ((aa >= self.alpha_grid[0]) & (aa <= self.alpha_grid[-1])
+                & (mm >= self.mach_grid[0]) & (mm <= self.mach_grid[-1]))
+
     def CL(self, alpha, mach):
         """Lift coefficient from the ``CL`` table."""
         return self.coefficient("CL", alpha, mach)
@@ -173,6 +198,16 @@ class TableAero:
     def CD(self, alpha, mach):
         """Drag coefficient from the ``CD`` table."""
         return self.coefficient("CD", alpha, mach)
+
+
+def _clamp_symbolic(x, lo, hi):
+    """``x`` clamped to ``[lo, hi]`` with derivative 1 on the closed interval.
+
+    ``if_else`` rather than ``fmin``/``fmax``: casadi gives ``fmax`` the
+    derivative 1/2 at ``x == lo``, which would change the B-spline's
+    derivative exactly at the grid edge.
+    """
+    return ca.if_else(x < lo, lo, ca.if_else(x > hi, hi, x))
 
 
 def load_aero_table(path=None):
