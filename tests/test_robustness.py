@@ -206,3 +206,58 @@ def test_table_refuses_nonfinite_points(bad):
         _DECKS["betts"].CD(bad, 10.0)
     with pytest.raises(NonFiniteError, match="mach"):
         _DECKS["betts"].CL(0.5, [10.0, bad])
+
+
+# ----------------------------------------------------------------------------- on-line guidance
+from rlv_igc import guidance as G  # noqa: E402
+from rlv_igc.errors import DimensionError  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def offline_original():
+    return G.solve_offline(load_vehicle(), "original")
+
+
+def _guidance_snapshot(og):
+    return og.taem.copy(), og.last, len(og.history)
+
+
+@pytest.mark.parametrize("bad_state, err", [
+    (np.full(8, np.nan), NonFiniteError),
+    (np.zeros(7), DimensionError),
+], ids=["nan-state", "short-state"])
+def test_retarget_that_raises_changes_nothing(offline_original, bad_state, err):
+    """A retarget call that raises leaves taem, last and the history as before.
+
+    Failed before the fix: the new TAEM target was stored before the state
+    was checked, so the guidance flew to a target it never solved for.
+    """
+    og = G.OnlineGuidance(load_vehicle(), offline_original, prime=False)
+    taem, last, n = _guidance_snapshot(og)
+    with pytest.raises(err):
+        og.resolve(100.0, bad_state, taem="retarget")
+    np.testing.assert_array_equal(og.taem, taem)
+    assert og.last is last and len(og.history) == n
+
+
+def test_failed_retarget_keeps_target_and_multipliers_consistent(offline_original):
+    """A failed retarget keeps the old target; the next call warm-starts on it.
+
+    Failed before the fix: ``taem`` became the new target while ``last`` (and
+    the multipliers the next call reuses) still belonged to the old one.
+    """
+    og = G.OnlineGuidance(load_vehicle(), offline_original, options={"ipopt.max_iter": 1},
+                          warm_options={"ipopt.max_iter": 1})
+    taem, last, _ = _guidance_snapshot(og)
+    x = offline_original.interpolate([100.0])[0][:, 0].copy()
+    x[3] *= 0.8                                 # far from the plan: one iteration cannot converge
+    sol = og.resolve(100.0, x, taem="retarget")
+    assert not sol.success
+    assert og.history[-1]["retarget"]
+    np.testing.assert_array_equal(og.taem, taem)
+    assert og.last is last
+    # the plan, its multipliers and the target agree: a call without taem is
+    # not a retarget and may reuse the multipliers of `last`
+    og.resolve(100.0, x)
+    assert not og.history[-1]["retarget"]
+    np.testing.assert_array_equal(og.taem, taem)

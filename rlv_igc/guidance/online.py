@@ -107,15 +107,25 @@ class OnlineGuidance:
         Returns
         -------
         gpm.Solution
-            A failed solve is returned with ``success=False`` and does not
-            replace :attr:`last`.
+            A failed solve is returned with ``success=False`` and replaces
+            neither :attr:`last` nor :attr:`taem`: a retarget takes effect
+            only when its solve succeeds (call again with ``taem`` to retry).
+            It is recorded in :attr:`history`.
+
+        Raises
+        ------
+        DimensionError, NonFiniteError
+            ``x_now`` is not a finite (8,) vector or ``t_now`` not finite;
+            nothing is changed.
+        ValueError
+            ``taem`` is not a known interface; nothing is changed.
         """
-        retarget = False
-        if taem is not None:
-            new = taem_interface(taem)
-            retarget = not np.array_equal(new, self.taem)
-            self.taem = new
-        p = parameter_vector(t_now, x_now, self.taem)
+        # Everything is computed on locals; taem and last change together,
+        # and only on success, so the target, the plan and the multipliers
+        # the next call reuses (those of `last`) always belong together.
+        target = self.taem if taem is None else taem_interface(taem)
+        retarget = not np.array_equal(target, self.taem)
+        p = parameter_vector(t_now, x_now, target)
         prev = self.last
         if guess is None:
             tf = max(prev.tf, float(t_now) + 1.0)
@@ -130,7 +140,7 @@ class OnlineGuidance:
                              "retarget": retarget,
                              "multiplier_warm_start": sol.stats["multiplier_warm_start"]})
         if sol.success:
-            self.last = sol
+            self.taem, self.last = target, sol
         return sol
 
 
