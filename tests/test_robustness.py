@@ -261,3 +261,131 @@ def test_failed_retarget_keeps_target_and_multipliers_consistent(offline_origina
     og.resolve(100.0, x)
     assert not og.history[-1]["retarget"]
     np.testing.assert_array_equal(og.taem, taem)
+
+
+# ----------------------------------------------------------------------------- load_vehicle
+import json  # noqa: E402
+import re  # noqa: E402
+
+from rlv_igc.errors import DataFileError  # noqa: E402
+from rlv_igc.vehicle import DEFAULT_TABLE_PATH, DEFAULT_VEHICLE_PATH  # noqa: E402
+
+VEHICLE_TEXT = DEFAULT_VEHICLE_PATH.read_text()
+
+
+def with_value(field, value, text=VEHICLE_TEXT):
+    """The default vehicle file with the ``value`` line of ``[field]`` replaced."""
+    new, n = re.subn(rf"(\[{re.escape(field)}\]\n)value = [^\n]*", rf"\g<1>value = {value}", text)
+    assert n == 1, field
+    return new
+
+
+def table_vehicle(tmp_path, deck):
+    """The default vehicle with ``[aero] model = "table"`` on the deck ``deck`` (a dict)."""
+    (tmp_path / "deck.json").write_text(json.dumps(deck))
+    return VEHICLE_TEXT.replace('[aero]\nmodel = "betts"', '[aero]\nmodel = "table"\ntable = "deck.json"')
+
+
+def _deck():
+    return json.loads(DEFAULT_TABLE_PATH.read_text())
+
+
+def _negative_drag():
+    d = _deck()
+    d["tables"]["CD"][3][2] = -0.01
+    return d
+
+
+# (case id, text of the file or a function of tmp_path giving it, field the error must name)
+BAD_VEHICLE_FILES = [
+    ("bool-scalar", with_value("mass.g0", "true"), "mass.g0"),
+    ("bool-false", with_value("geometry.S", "false"), "geometry.S"),
+    ("numeric-string", with_value("mass.g0", '"32.174"'), "mass.g0"),
+    ("numeric-string-exp", with_value("earth.mu", '"1.4e16"'), "earth.mu"),
+    ("array-for-scalar", with_value("geometry.S", "[2690.0, 1.0]"), "geometry.S"),
+    ("one-element-array", with_value("inertia.Ixx", "[434270.0]"), "inertia.Ixx"),
+    ("nested-array", with_value("limits.q_max", "[[400.0]]"), "limits.q_max"),
+    ("table-for-scalar", with_value("geometry.b", "{x = 1.0}"), "geometry.b"),
+    ("bool-in-array", with_value("surfaces.delta_max", "[true, 40.0, 40.0, 40.0, 40.0, 40.0, 40.0, 40.0]"),
+     "surfaces.delta_max"),
+    ("string-in-array", with_value("surfaces.delta_min", '["-40", -40.0, -40.0, -40.0, -40.0, -40.0, -40.0, -40.0]'),
+     "surfaces.delta_min"),
+    ("tiny-g0-infinite-mass", with_value("mass.g0", "1e-320"), "mass.g0"),
+    ("zero-q-max", with_value("limits.q_max", "0.0"), "limits.q_max"),
+    ("negative-q-max", with_value("limits.q_max", "-400.0"), "limits.q_max"),
+    ("negative-heat-rate-max", with_value("limits.heat_rate_max", "-70.0"), "limits.heat_rate_max"),
+    ("zero-n-max", with_value("limits.n_max", "0.0"), "limits.n_max"),
+    ("zero-rho0", with_value("atmosphere.rho0", "0.0"), "atmosphere.rho0"),
+    ("negative-h-r", with_value("atmosphere.h_r", "-23800.0"), "atmosphere.h_r"),
+    ("zero-sound-speed", with_value("atmosphere.a_sound", "0.0"), "atmosphere.a_sound"),
+    ("zero-V-ref", with_value("heating.V_ref", "0.0"), "heating.V_ref"),
+    ("negative-heating-k", with_value("heating.k", "-1.0"), "heating.k"),
+    ("alpha-min-above-max", with_value("limits.alpha_min", "50.0"), "limits.alpha_min"),
+    ("alpha-min-equals-max", with_value("limits.alpha_min", "45.0"), "limits.alpha_min"),
+    ("inertia-not-positive", with_value("inertia.Ixx", "-434270.0"), "inertia"),
+    ("inertia-not-pd", with_value("inertia.Ixz", "1e7"), "inertia"),
+    ("negative-betts-drag", with_value("aero.b0", "-0.5"), "aero"),
+    ("misspelled-table", VEHICLE_TEXT + '\n[limits.qmax]\nvalue = 1.0\nunit = "lbf/ft^2"\nsource = "x: y"\n',
+     "limits.qmax"),
+    ("misspelled-key", VEHICLE_TEXT.replace('[geometry.S]\nvalue = 2690.0\n',
+                                            '[geometry.S]\nvalue = 2690.0\nunits = "ft^2"\n'),
+     "geometry.S.units"),
+    ("misspelled-section", VEHICLE_TEXT + '\n[geometri]\nname = "x"\n', "geometri"),
+    ("misspelled-model-key", VEHICLE_TEXT.replace('[aero]\nmodel = "betts"', '[aero]\nmodel = "betts"\ntabel = "x"'),
+     "aero.tabel"),
+    ("negative-drag-table", lambda tmp: table_vehicle(tmp, _negative_drag()), "CD"),
+    ("bool-in-deck", lambda tmp: table_vehicle(tmp, {**_deck(), "mach": [True] + _deck()["mach"][1:]}), "mach"),
+    ("string-in-deck", lambda tmp: table_vehicle(tmp, {**_deck(), "alpha": ["0"] + _deck()["alpha"][1:]}),
+     "alpha"),
+    ("ragged-deck", lambda tmp: table_vehicle(
+        tmp, {**_deck(), "tables": {**_deck()["tables"], "CL": _deck()["tables"]["CL"][:-1] + [[1.0]]}}), "CL"),
+]
+
+
+@pytest.mark.parametrize("case, text, field", BAD_VEHICLE_FILES, ids=[c[0] for c in BAD_VEHICLE_FILES])
+def test_physically_invalid_vehicle_is_a_named_data_file_error(tmp_path, case, text, field):
+    """Each bad file is a DataFileError naming the file and the field.
+
+    Failed before the fix for the bool, numeric-string, array, tiny-g0,
+    limit, alpha-order, negative-drag and misspelled-field cases (they
+    loaded silently).
+    """
+    if callable(text):
+        text = text(tmp_path)
+    p = tmp_path / "bad_vehicle.toml"
+    p.write_text(text)
+    with pytest.raises(DataFileError) as info:
+        load_vehicle(p)
+    msg = str(info.value)
+    assert "bad_vehicle.toml" in msg or "deck.json" in msg, msg
+    assert field in msg, msg
+
+
+@pytest.mark.parametrize("loader", ["vehicle", "deck"])
+@pytest.mark.parametrize("kind", ["directory", "non-utf8", "binary"])
+def test_unreadable_file_is_a_named_data_file_error(tmp_path, loader, kind):
+    """A directory or a non-UTF-8 file is a DataFileError naming it.
+
+    Failed before the fix: raw IsADirectoryError / UnicodeDecodeError.
+    """
+    from rlv_igc.vehicle import load_aero_table
+
+    p = tmp_path / "thing"
+    if kind == "directory":
+        p.mkdir()
+    elif kind == "non-utf8":
+        p.write_bytes(VEHICLE_TEXT.encode("utf-16"))
+    else:
+        p.write_bytes(bytes(range(256)))
+    with pytest.raises(DataFileError, match="thing"):
+        (load_vehicle if loader == "vehicle" else load_aero_table)(p)
+
+
+def test_valid_variants_still_load(tmp_path):
+    """Integers for floats and a table deck are fine (the checks are not too strict)."""
+    p = tmp_path / "ok.toml"
+    p.write_text(with_value("geometry.S", "2690"))
+    assert load_vehicle(p).S == 2690.0
+    p.write_text(table_vehicle(tmp_path, _deck()))
+    v = load_vehicle(p)
+    assert v.aero.CD(0.5, 10.0) > 0

@@ -29,6 +29,7 @@ import numpy as np
 
 from rlv_igc.backend import is_symbolic
 from rlv_igc.vehicle.data_dir import DATA_DIR
+from rlv_igc.vehicle.datafile import numeric, read_text
 from rlv_igc.errors import DataFileError, DimensionError, NonFiniteError
 
 __all__ = ["BettsAero", "TableAero", "load_aero_table", "DEFAULT_TABLE_PATH", "FULL_TABLE_PATH"]
@@ -231,10 +232,14 @@ def load_aero_table(path=None):
     Raises
     ------
     DataFileError
-        A field is missing, a unit is not one we know, the source is empty
-        or a bare "surrogate" without its reason.
+        The file is missing, a directory, not UTF-8 or not JSON; a field is
+        missing or unknown (misspelled); a grid or table holds a boolean, a
+        string or a ragged list; a grid is not strictly increasing; the
+        ``CD`` table has a negative entry; a unit is not one we know; the
+        source is empty or a bare "surrogate" without its reason.
     DimensionError, NonFiniteError
-        A table has the wrong shape or holds NaN/inf.
+        A table has the wrong shape or holds NaN/inf (the message names
+        the file and the table).
 
     Examples
     --------
@@ -242,21 +247,25 @@ def load_aero_table(path=None):
     ['CD', 'CL']
     """
     path = Path(DEFAULT_TABLE_PATH if path is None else path)
+    text = read_text(path, "aero table file")
     try:
-        raw = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise DataFileError(f"aero table file not found: {path}") from None
+        raw = json.loads(text)
     except json.JSONDecodeError as e:
         raise DataFileError(f"aero table {path} is not valid JSON: {e}") from None
+    if not isinstance(raw, dict):
+        raise DataFileError(f"aero table {path} must hold a JSON object; found {type(raw).__name__}")
     for key in ("alpha", "alpha_unit", "mach", "mach_unit", "source", "tables"):
         if key not in raw:
             raise DataFileError(f"aero table {path} lacks the field {key!r}")
+    unknown = sorted(set(raw) - {"alpha", "alpha_unit", "mach", "mach_unit", "source", "tables"})
+    if unknown:
+        raise DataFileError(f"aero table {path}: unknown field {unknown[0]!r} (misspelled?)")
+    alpha = numeric(raw["alpha"], f"aero table {path}: field 'alpha'")
+    mach = numeric(raw["mach"], f"aero table {path}: field 'mach'")
     unit = raw["alpha_unit"]
     if unit == "deg":
-        alpha = np.deg2rad(np.asarray(raw["alpha"], dtype=float))
-    elif unit == "rad":
-        alpha = np.asarray(raw["alpha"], dtype=float)
-    else:
+        alpha = np.deg2rad(alpha)
+    elif unit != "rad":
         raise DataFileError(f"aero table {path}: alpha_unit must be 'deg' or 'rad'; found {unit!r}")
     if raw["mach_unit"] != "1":
         raise DataFileError(f"aero table {path}: mach_unit must be '1' (dimensionless); found {raw['mach_unit']!r}")
@@ -264,5 +273,30 @@ def load_aero_table(path=None):
     if not src or src.lower().rstrip(":") == "surrogate":
         raise DataFileError(f"aero table {path}: 'source' must be a citation or 'surrogate: <reason>'; "
                             f"found {src!r}")
-    tables = {k: np.asarray(v, dtype=float) for k, v in raw["tables"].items()}
-    return TableAero(alpha, np.asarray(raw["mach"], dtype=float), tables, source=raw["source"])
+    if not isinstance(raw["tables"], dict):
+        raise DataFileError(f"aero table {path}: field 'tables' must map names to tables")
+    tables = {}
+    for k, v in raw["tables"].items():
+        where = f"aero table {path}: table {k!r}"
+        try:
+            tables[k] = numeric(v, where)
+        except DataFileError as e:
+            if "must be finite" not in str(e):
+                raise
+            t = np.asarray(v, dtype=float)
+            raise NonFiniteError(f"aero table {path}: table {k!r} holds NaN or inf at "
+                                 f"{np.argwhere(~np.isfinite(t)).tolist()}") from None
+    if "CD" in tables and np.any(tables["CD"] < 0):
+        bad = np.argwhere(tables["CD"] < 0)[0].tolist()
+        raise DataFileError(f"aero table {path}: table 'CD' must be non-negative (drag); found "
+                            f"{tables['CD'][tuple(bad)]} at {bad}")
+    try:
+        return TableAero(alpha, mach, tables, source=raw["source"])
+    except DataFileError:
+        raise
+    except DimensionError as e:
+        raise DimensionError(f"aero table {path}: {e}") from None
+    except NonFiniteError as e:
+        raise NonFiniteError(f"aero table {path}: {e}") from None
+    except ValueError as e:
+        raise DataFileError(f"aero table {path}: {e}") from None

@@ -33,6 +33,7 @@ import numpy as np
 from rlv_igc.vehicle.aero import BettsAero, TableAero, load_aero_table
 from rlv_igc.vehicle.atmosphere import ExponentialAtmosphere
 from rlv_igc.vehicle.data_dir import DATA_DIR
+from rlv_igc.vehicle.datafile import check_known_keys, numeric, read_text
 from rlv_igc.errors import DataFileError
 from rlv_igc.vehicle.moments import SURFACES, MomentModel, TableMomentModel
 from rlv_igc.vehicle.inertia import inertia_matrix
@@ -184,8 +185,34 @@ class Vehicle:
         return dataclasses.replace(self, **changes)
 
 
+# Fields that hold arrays, and their shapes; every other field is a scalar.
+_SHAPES = {"surfaces.delta_max": (len(SURFACES),), "surfaces.delta_min": (len(SURFACES),),
+           "moments.B": (3, len(SURFACES))}
+
+# Fields that must be > 0 (a zero or negative value is not a vehicle).
+_POSITIVE = ("mass.weight", "mass.g0", "geometry.S", "geometry.b", "geometry.c", "earth.R_E",
+             "earth.mu", "atmosphere.rho0", "atmosphere.h_r", "atmosphere.a_sound", "heating.k",
+             "heating.V_ref", "limits.heat_rate_max", "limits.q_max", "limits.n_max")
+
+
+def _known_fields():
+    """The tree of every key a vehicle file may hold (others are misspellings)."""
+    leaf = {"value": None, "unit": None, "source": None}
+    tree = {"meta": {"name": None, "description": None},
+            "aero": {"model": None, "table": None},
+            "surfaces": {"names": None},
+            "moments": {"model": None, "table": None}}
+    for dotted in (*EXPECTED_UNITS, *_BETTS_UNITS):
+        sec, name = dotted.split(".")
+        tree.setdefault(sec, {})[name] = leaf
+    return tree
+
+
+_KNOWN_FIELDS = _known_fields()
+
+
 def _entry(raw, dotted, expected, path):
-    """Value of ``dotted`` in ``raw``, checked for source and unit."""
+    """Value of ``dotted`` in ``raw``, checked for source, type, shape and unit."""
     node = raw
     for key in dotted.split("."):
         if not isinstance(node, dict) or key not in node:
@@ -199,18 +226,48 @@ def _entry(raw, dotted, expected, path):
     src = str(node["source"]).strip()
     if not src or src.lower().rstrip(":") == "surrogate":
         raise DataFileError(f"{path}: field {dotted!r} needs a citation or 'surrogate: <reason>'; found {src!r}")
-    try:
-        val = np.asarray(node["value"], dtype=float)
-    except (TypeError, ValueError):
-        raise DataFileError(f"{path}: field {dotted!r} value must be numeric; found {node['value']!r}") from None
-    if not np.all(np.isfinite(val)):
-        raise DataFileError(f"{path}: field {dotted!r} must be finite; found {node['value']!r}")
-    unit = str(node["unit"]).strip()
+    val = numeric(node["value"], f"{path}: field {dotted!r}", _SHAPES.get(dotted, ()))
+    if not isinstance(node["unit"], str):
+        raise DataFileError(f"{path}: field {dotted!r} unit must be a string; found {node['unit']!r}")
+    unit = node["unit"].strip()
     if unit != expected:
         if (unit, expected) not in _CONVERT:
             raise DataFileError(f"{path}: field {dotted!r} expected unit {expected!r}; found {unit!r}")
         val = val * _CONVERT[(unit, expected)]
     return (float(val) if val.ndim == 0 else val), src
+
+
+def _moment_model(path, cls, *args, **kwargs):
+    """``cls(*args, **kwargs)`` with its errors as a DataFileError naming the file."""
+    try:
+        return cls(*args, **kwargs)
+    except (ValueError, TypeError) as e:
+        raise DataFileError(f"{path}: fields 'moments.*' do not give a valid moment model: {e}") from None
+
+
+def _check_physics(g, aero, path):
+    """Refuse a vehicle whose numbers load but cannot describe one."""
+    for k in _POSITIVE:
+        if not g[k] > 0:
+            raise DataFileError(f"{path}: field {k!r} must be positive; found {g[k]}")
+    mass = g["mass.weight"] / g["mass.g0"]
+    if not (np.isfinite(mass) and mass > 0):
+        raise DataFileError(f"{path}: fields 'mass.weight' / 'mass.g0' give the mass {mass} slug; "
+                            f"it must be finite and positive (g0 = {g['mass.g0']} ft/s^2 is too small)")
+    if not g["limits.alpha_min"] < g["limits.alpha_max"]:
+        raise DataFileError(f"{path}: field 'limits.alpha_min' must be below 'limits.alpha_max'; "
+                            f"found {np.rad2deg(g['limits.alpha_min'])} and "
+                            f"{np.rad2deg(g['limits.alpha_max'])} deg")
+    if isinstance(aero, BettsAero):
+        alpha = np.linspace(g["limits.alpha_min"], g["limits.alpha_max"], 1001)
+        cd = aero.CD(alpha)
+        if not np.all(cd > 0):
+            i = int(np.argmin(cd))
+            raise DataFileError(
+                f"{path}: fields 'aero.b0', 'aero.b1', 'aero.b2' give the drag coefficient "
+                f"CD = {cd[i]:.4g} <= 0 at alpha = {np.rad2deg(alpha[i]):.3f} deg, inside "
+                "[limits.alpha_min, limits.alpha_max]; drag must be positive")
+    return mass
 
 
 def load_vehicle(path=None):
@@ -228,8 +285,15 @@ def load_vehicle(path=None):
     Raises
     ------
     DataFileError
-        The file is missing, not TOML, lacks a field, gives a number
-        without a source, or a unit we cannot convert to the one expected.
+        The file is missing, a directory, not UTF-8 or not TOML; lacks a
+        field or has an unknown (misspelled) one; gives a number without a
+        source, a boolean, a string or a list where a number belongs (or
+        the wrong shape), or a unit we cannot convert to the one expected;
+        or describes no physical vehicle: a limit, length, area or
+        atmosphere constant not positive, an infinite mass (tiny g0),
+        ``alpha_min >= alpha_max``, an inertia that is not positive
+        definite, drag not positive over the alpha range. The message
+        names the file and the field.
 
     Examples
     --------
@@ -240,16 +304,16 @@ def load_vehicle(path=None):
     40.0
     """
     path = Path(DEFAULT_VEHICLE_PATH if path is None else path)
+    text = read_text(path, "vehicle data file")
     try:
-        raw = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise DataFileError(f"vehicle data file not found: {path}") from None
+        raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise DataFileError(f"vehicle data file {path} is not valid TOML: {e}") from None
 
     vals, sources = {}, {}
     for dotted, unit in EXPECTED_UNITS.items():
         vals[dotted], sources[dotted] = _entry(raw, dotted, unit, path)
+    check_known_keys(raw, _KNOWN_FIELDS, path)
 
     model = raw.get("aero", {}).get("model")
     if model == "betts":
@@ -282,7 +346,7 @@ def load_vehicle(path=None):
     b, c = g["geometry.b"], g["geometry.c"]
     mmodel = raw.get("moments", {}).get("model", "linear")
     if mmodel == "linear":
-        moments = MomentModel(
+        moments = _moment_model(path, MomentModel,
             Cm0=g["moments.Cm0"], Cm_alpha=g["moments.Cm_alpha"], Cl_beta=g["moments.Cl_beta"],
             Cn_beta=g["moments.Cn_beta"], Cl_p=g["moments.Cl_p"], Cl_r=g["moments.Cl_r"],
             Cm_q=g["moments.Cm_q"], Cn_p=g["moments.Cn_p"], Cn_r=g["moments.Cn_r"],
@@ -295,18 +359,19 @@ def load_vehicle(path=None):
         mtab = load_aero_table(mpath)
         sources["moments.table"] = mtab.source
         # the rate-damping derivatives stay scalar entries of the TOML file
-        moments = TableMomentModel(mtab, g["moments.Cl_p"], g["moments.Cl_r"], g["moments.Cm_q"],
+        moments = _moment_model(path, TableMomentModel, mtab, g["moments.Cl_p"], g["moments.Cl_r"], g["moments.Cm_q"],
                                    g["moments.Cn_p"], g["moments.Cn_r"], b, c)
     else:
         raise DataFileError(f"{path}: [moments] model must be 'linear' or 'table'; found {mmodel!r}")
-    I = inertia_matrix(g["inertia.Ixx"], g["inertia.Iyy"], g["inertia.Izz"],
-                       g["inertia.Ixz"], g["inertia.Ixy"], g["inertia.Iyz"])
-    for k in ("mass.weight", "mass.g0", "geometry.S", "geometry.b", "geometry.c", "earth.R_E", "earth.mu"):
-        if not g[k] > 0:
-            raise DataFileError(f"{path}: field {k!r} must be positive; found {g[k]}")
+    try:
+        I = inertia_matrix(g["inertia.Ixx"], g["inertia.Iyy"], g["inertia.Izz"],
+                           g["inertia.Ixz"], g["inertia.Ixy"], g["inertia.Iyz"])
+    except ValueError as e:
+        raise DataFileError(f"{path}: fields 'inertia.*' do not give a valid inertia tensor: {e}") from None
+    mass = _check_physics(g, aero, path)
     return Vehicle(
         name=str(raw.get("meta", {}).get("name", path.stem)),
-        mass=g["mass.weight"] / g["mass.g0"], g0=g["mass.g0"],
+        mass=mass, g0=g["mass.g0"],
         S=g["geometry.S"], b=b, c=c,
         Ixx=g["inertia.Ixx"], Iyy=g["inertia.Iyy"], Izz=g["inertia.Izz"], Ixz=g["inertia.Ixz"],
         inertia=I,
