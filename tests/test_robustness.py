@@ -389,3 +389,95 @@ def test_valid_variants_still_load(tmp_path):
     p.write_text(table_vehicle(tmp_path, _deck()))
     v = load_vehicle(p)
     assert v.aero.CD(0.5, 10.0) > 0
+
+
+# ----------------------------------------------------------------------------- Lemma 2, Theorem 1
+from rlv_igc.theory import lemmas as L  # noqa: E402
+
+# (bound, k1, k2, delta1, delta2): a case where that bound is the one that decides
+_LEMMA2_CASES = [
+    ("k1_min", 1.95, 0.88, 0.021, 0.009),
+    ("k2_min", 1.95, 0.88, 0.021, 0.009),
+    ("k3_Omega", 1.95, 0.88, 0.021, 0.009),
+    ("k3_Psi", 0.011224537750514163, 0.30249254778576745, 0.14895150618372743, 0.0013863117848796345),
+    ("k4_Omega", 1.95, 0.88, 0.021, 0.009),
+    ("k4_Psi", 1.59, 0.17, 0.083, 0.442),
+]
+
+
+def _lemma2_at(bound, factor, k1, k2, d1, d2):
+    """Gains with the condition of ``bound`` at ``factor`` x its value, the others met twice over."""
+    gains = {"k1": k1, "k2": k2}
+    name = bound[:2]
+    if name == "k1":
+        gains["k1"] = factor * np.sqrt(2.0 * d2)
+    elif name == "k2":
+        gains["k2"] = factor * 2.0 * d1
+    b = L._lemma2_bounds(gains["k1"], gains["k2"], 1.0, d1, d2)
+    k3_req = max(b["k3_Omega"], b["k3_Psi"])
+    if name == "k3":
+        assert b[bound] == k3_req > 0
+        gains["k3"] = factor * k3_req
+    else:
+        gains["k3"] = 2.0 * k3_req if np.isfinite(k3_req) and k3_req > 0 else 1.0
+    b = L._lemma2_bounds(gains["k1"], gains["k2"], gains["k3"], d1, d2)
+    k4_req = max(b["k4_Omega"], b["k4_Psi"])
+    if name == "k4":
+        assert b[bound] == k4_req > 0 and np.isfinite(k4_req)
+        gains["k4"] = factor * k4_req
+    else:
+        gains["k4"] = 2.0 * k4_req if np.isfinite(k4_req) and k4_req > 0 else 1.0
+    return L.check_lemma2(gains["k1"], gains["k2"], gains["k3"], gains["k4"], d1, d2)
+
+
+@pytest.mark.parametrize("bound, k1, k2, d1, d2", _LEMMA2_CASES, ids=[c[0] for c in _LEMMA2_CASES])
+def test_lemma2_each_bound_on_both_sides(bound, k1, k2, d1, d2):
+    """At 0.99x a bound its condition fails, at 1.01x it holds (eq. (15)).
+
+    Catches e.g. ``k3 > k3_req`` mutated to ``k3 >= 0.9 * k3_req``.
+    """
+    name = bound[:2]
+    below, above = _lemma2_at(bound, 0.99, k1, k2, d1, d2), _lemma2_at(bound, 1.01, k1, k2, d1, d2)
+    assert not below.conditions[name] and above.conditions[name]
+    assert below.margins[name] < 0 < above.margins[name]
+    others = [c for c in ("k1", "k2", "k3", "k4") if c != name]
+    if bound != "k3_Psi":      # k3_Psi decides only where k1 > sqrt(2 delta2) fails
+        assert all(above.conditions[c] for c in others)
+        assert above.satisfied and not below.satisfied
+
+
+@pytest.mark.parametrize("p, ok", [(0.99 * 0.5, False), (1.01 * 0.5, True), (0.99, True), (1.01, False)])
+def test_theorem1_p_bounds_on_both_sides(p, ok):
+    """0.5 < p < 1: 0.99x and 1.01x of each end of the interval."""
+    if ok:
+        r = L.check_theorem1(0.2, 0.01, p)
+        assert r.satisfied and r.P_pd and r.Q_pd and 0.0 < r.a < 1.0
+    else:
+        with pytest.raises(ValueError, match="0.5 < p < 1"):
+            L.check_theorem1(0.2, 0.01, p)
+
+
+@pytest.mark.parametrize("arg", ["k1", "k2"])
+@pytest.mark.parametrize("value, ok", [(-0.01, False), (0.0, False), (0.01, True)])
+def test_theorem1_gain_bounds_on_both_sides(arg, value, ok):
+    kw = {"k1": 0.2, "k2": 0.01, arg: value}
+    if ok:
+        assert L.check_theorem1(kw["k1"], kw["k2"], 0.8).satisfied
+    else:
+        with pytest.raises(ValueError, match=arg):
+            L.check_theorem1(kw["k1"], kw["k2"], 0.8)
+
+
+@pytest.mark.parametrize("func", [L.check_lemma2, L.lemma2_matrices, L.lemma2_decay])
+@pytest.mark.parametrize("value", [1e200, 1e-200])
+@pytest.mark.parametrize("arg", [0, 1, 2, 3])
+def test_lemma2_extreme_gains_are_a_named_error(func, value, arg):
+    """Gains whose powers overflow (or underflow) double precision are refused.
+
+    Failed before the fix: ``check_lemma2`` with a 1e200 gain raised a raw
+    ``OverflowError`` (1e-200: ``ZeroDivisionError``).
+    """
+    gains = [0.15, 0.2, 0.35, 0.1]
+    gains[arg] = value
+    with pytest.raises(ValueError, match=f"k{arg + 1}"):
+        func(*gains, 0.01, 0.01)

@@ -80,6 +80,30 @@ def _positive(name, v):
     return v
 
 
+#: Gains and disturbance bounds of Lemma 2 / Theorem 1 must lie in
+#: [GAIN_MIN, GAIN_MAX] (deltas: 0 or up to GAIN_MAX): the bounds (15) hold
+#: up to sixth powers of the gains and squares in denominators, which
+#: overflow (or underflow to a division by zero) in double precision
+#: beyond ~1e51 (below ~1e-51). No physical gain comes near either end.
+GAIN_MIN, GAIN_MAX = 1e-50, 1e50
+
+
+def _gain(name, v):
+    v = _positive(name, v)
+    if not GAIN_MIN <= v <= GAIN_MAX:
+        raise ValueError(f"{name} must lie in [{GAIN_MIN:g}, {GAIN_MAX:g}] (the bounds of Lemma 2 / "
+                         f"Theorem 1 overflow double precision outside); found {v}")
+    return v
+
+
+def _delta(name, v):
+    v = _nonnegative(name, v)
+    if v > GAIN_MAX:
+        raise ValueError(f"{name} must be <= {GAIN_MAX:g} (the bounds of Lemma 2 overflow double "
+                         f"precision above); found {v}")
+    return v
+
+
 def _nonnegative(name, v):
     v = float(v)
     if not math.isfinite(v):
@@ -240,9 +264,9 @@ def lemma2_matrices(k1, k2, k3, k4, delta1=0.0, delta2=0.0):
     >>> Om[0, 0], Ps[0, 0]
     (np.float64(1.5), np.float64(3.0))
     """
-    k1, k2, k3, k4 = (_positive(n, v) for n, v in zip(("k1", "k2", "k3", "k4"), (k1, k2, k3, k4)))
-    d1 = _nonnegative("delta1", delta1)
-    d2 = _nonnegative("delta2", delta2)
+    k1, k2, k3, k4 = (_gain(n, v) for n, v in zip(("k1", "k2", "k3", "k4"), (k1, k2, k3, k4)))
+    d1 = _delta("delta1", delta1)
+    d2 = _delta("delta2", delta2)
     P = 0.5 * np.array([[4 * k3 + k1**2, k1 * k2, -k1],
                         [k1 * k2, 2 * k4 + k2**2, -k2],
                         [-k1, -k2, 2.0]])
@@ -308,9 +332,9 @@ def check_lemma2(k1, k2, k3, k4, delta1=0.0, delta2=0.0):
     True
     """
     names = ("k1", "k2", "k3", "k4")
-    k1, k2, k3, k4 = (_positive(n, v) for n, v in zip(names, (k1, k2, k3, k4)))
-    d1 = _nonnegative("delta1", delta1)
-    d2 = _nonnegative("delta2", delta2)
+    k1, k2, k3, k4 = (_gain(n, v) for n, v in zip(names, (k1, k2, k3, k4)))
+    d1 = _delta("delta1", delta1)
+    d2 = _delta("delta2", delta2)
     b = _lemma2_bounds(k1, k2, k3, d1, d2)
     k3_req = max(b["k3_Omega"], b["k3_Psi"])
     k4_req = max(b["k4_Omega"], b["k4_Psi"])
@@ -405,8 +429,8 @@ def theorem1_matrices(k1, k2):
     array([[ 2., -1.],
            [-1.,  1.]])
     """
-    k1 = _positive("k1", k1)
-    k2 = _positive("k2", k2)
+    k1 = _gain("k1", k1)
+    k2 = _gain("k2", k2)
     P = np.array([[k2 + 0.5 * k1**2, -0.5 * k1], [-0.5 * k1, 1.0]])
     Q = np.array([[k1 * (k2 + k1**2), -k1**2], [-k1**2, k1]])
     return P, Q
@@ -481,8 +505,8 @@ def check_theorem1(k1, k2, p):
     >>> r.satisfied, round(r.a, 3), f"{r.c:.3e}"
     (True, 0.875, '1.524e-03')
     """
-    k1 = _positive("k1", k1)
-    k2 = _positive("k2", k2)
+    k1 = _gain("k1", k1)
+    k2 = _gain("k2", k2)
     p = _exponent_p(p)
     P, Q = theorem1_matrices(k1, k2)
     eP = np.linalg.eigvalsh(P)
@@ -526,8 +550,8 @@ def theorem1_best_c(k1, k2, p, n_grid=721):
     """
     from scipy.optimize import minimize
 
-    k1 = _positive("k1", k1)
-    k2 = _positive("k2", k2)
+    k1 = _gain("k1", k1)
+    k2 = _gain("k2", k2)
     p = _exponent_p(p)
     a = theorem1_exponent(p)
 
