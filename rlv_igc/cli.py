@@ -16,8 +16,11 @@ Examples
 
 import argparse
 import importlib
+import math
 import sys
 from dataclasses import dataclass
+
+from rlv_igc.errors import ConvergenceError, RlvIgcError
 
 __all__ = ["Command", "COMMANDS", "register", "build_parser", "main"]
 
@@ -98,6 +101,11 @@ def build_parser():
         prog="rlv_igc",
         description="rlv-igc: integrated guidance and control of a reusable launch vehicle in reentry "
                     "(an executable reproduction). Units: ft, slug, s; angles in degrees on the command line.")
+    from rlv_igc import __version__
+
+    parser.add_argument("--version", action="version", version=f"rlv_igc {__version__}")
+    parser.add_argument("--debug", action="store_true",
+                        help="show the Python traceback of an error instead of one line")
     sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND", required=True)
     for c in COMMANDS:
         p = sub.add_parser(c.name, help=c.help, description=c.description)
@@ -108,8 +116,49 @@ def build_parser():
 
 def main(argv=None):
     """Entry point: parse ``argv`` (default ``sys.argv[1:]``) and run; returns the exit code."""
-    args = build_parser().parse_args(sys.argv[1:] if argv is None else argv)
-    return int(_resolve(args._run)(args) or 0)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser().parse_args(argv)
+    try:
+        return int(_resolve(args._run)(args) or 0)
+    except ConvergenceError as e:           # a solver that did not converge: exit 1, its status
+        if args.debug:
+            raise
+        print(f"rlv_igc {args.command}: solver did not converge: {e}", file=sys.stderr)
+        return 1
+    except (RlvIgcError, ValueError, OSError) as e:   # a user error: one line, exit 2
+        if args.debug:
+            raise
+        print(f"rlv_igc {args.command}: error: {_one_line(e)}", file=sys.stderr)
+        return 2
+
+
+def _one_line(exc):
+    """The message of ``exc`` on one line (its first line, type if empty)."""
+    text = str(exc).strip()
+    if isinstance(exc, OSError) and exc.filename is not None:
+        text = f"{exc.strerror or text}: {exc.filename}"
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+def finite_float(text):
+    """argparse type: a finite float (NaN and infinity are refused).
+
+    Examples
+    --------
+    >>> finite_float("1.5")
+    1.5
+    >>> finite_float("nan")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be a finite number; found 'nan'
+    """
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number; found {text!r}") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"must be a finite number; found {text!r}")
+    return v
 
 
 # --- model --------------------------------------------------------------------
@@ -118,9 +167,9 @@ def _model_arguments(p):
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
     p.add_argument("--vehicle", metavar="TOML", default=None,
                    help="vehicle data file (default: the shipped surrogate rlv_igc/data/vehicle.toml)")
-    p.add_argument("--alpha", type=float, default=30.0, metavar="DEG", help="glide angle of attack, deg (30)")
-    p.add_argument("--sigma", type=float, default=60.0, metavar="DEG", help="glide bank angle, deg (60)")
-    p.add_argument("--t-final", type=float, default=2000.0, metavar="S",
+    p.add_argument("--alpha", type=finite_float, default=30.0, metavar="DEG", help="glide angle of attack, deg (30)")
+    p.add_argument("--sigma", type=finite_float, default=60.0, metavar="DEG", help="glide bank angle, deg (60)")
+    p.add_argument("--t-final", type=finite_float, default=2000.0, metavar="S",
                    help="longest glide, s; it stops earlier at V = 2500 ft/s or h = 0 (2000)")
 
 
@@ -151,7 +200,7 @@ def _trajectory_arguments(p):
                    help="cost functional (default: the paper's minimum final latitude)")
     p.add_argument("--vehicle", metavar="TOML", default=None,
                    help="vehicle data file (default: the shipped surrogate)")
-    p.add_argument("--tol", type=float, default=1e-5, help="mesh tolerance of the hp refinement (1e-5)")
+    p.add_argument("--tol", type=finite_float, default=1e-5, help="mesh tolerance of the hp refinement (1e-5)")
 
 
 def _trajectory_run(args):
@@ -203,13 +252,13 @@ def _simulate_arguments(p):
     p.add_argument("--clock", choices=("fixed", "measured"), default="fixed",
                    help="guidance clock: fixed 1 s (deterministic) or measured solve times (as in the paper)")
     p.add_argument("--seed", type=int, default=20261213, help="seed of Case 2's retarget time (20261213)")
-    p.add_argument("--inertia-error", type=float, default=0.3, metavar="F",
+    p.add_argument("--inertia-error", type=finite_float, default=0.3, metavar="F",
                    help="truth inertia (1 + F) I, e.g. +0.3 or -0.3 (Sect. 4; default +0.3)")
     p.add_argument("--preset", default=None, help="gain preset (default: the flight preset, 'tuned')")
     p.add_argument("--vehicle", metavar="TOML", default=None, help="vehicle data file (default: the shipped one)")
     p.add_argument("--no-latency-compensation", action="store_true",
                    help="solve from the state at t_i, as printed in the paper (commands jump at plan switches)")
-    p.add_argument("--t-final", type=float, default=1500.0, metavar="S", help="time limit, s (1500)")
+    p.add_argument("--t-final", type=finite_float, default=1500.0, metavar="S", help="time limit, s (1500)")
     p.add_argument("--record-every", type=int, default=2, metavar="K",
                    help="record every K-th 5 ms sample in history.npz (default 2: 10 ms)")
 

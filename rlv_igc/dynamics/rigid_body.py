@@ -13,7 +13,7 @@ import numpy as np
 
 from rlv_igc import backend as bk
 from rlv_igc.backend import is_symbolic
-from rlv_igc.errors import DimensionError, NonFiniteError
+from rlv_igc.errors import DimensionError, NonFiniteError, SingularityError
 
 __all__ = ["skew", "euler_rhs", "euler_coefficients", "euler_rhs_expanded"]
 
@@ -56,7 +56,10 @@ def euler_rhs(omega, moment, inertia):
     DimensionError
         A shape other than (3,), (3,), (3, 3) (numpy input).
     NonFiniteError
-        NaN or infinity in ``omega``, ``moment`` or ``inertia`` (numpy input).
+        NaN or infinity in ``omega``, ``moment`` or ``inertia``, or an
+        ``omega_dot`` that overflows (numpy input).
+    SingularityError
+        A singular inertia (numpy input).
 
     Examples
     --------
@@ -86,7 +89,11 @@ def euler_rhs(omega, moment, inertia):
     a, b, c = (I @ w).tolist()
     # M - omega x (I omega), written out: np.cross costs ~10x more on 3-vectors
     rhs = m - np.array([q * c - r * b, r * a - p * c, p * b - q * a])
-    return _inverse(I) @ rhs
+    out = _inverse(I) @ rhs
+    if not math.isfinite(out[0] + out[1] + out[2]):   # overflow from absurd rates or moments
+        raise NonFiniteError(f"omega_dot overflows for omega = {w.tolist()} rad/s, moment = "
+                             f"{m.tolist()} ft*lbf; found {out.tolist()}")
+    return out
 
 
 _INV_CACHE = {}
@@ -101,7 +108,13 @@ def _inverse(I):
             raise NonFiniteError(f"inertia must be finite; found {I.tolist()}")
         if len(_INV_CACHE) > 64:
             _INV_CACHE.clear()
-        inv = _INV_CACHE[key] = np.linalg.inv(I)
+        try:
+            inv = np.linalg.inv(I)
+        except np.linalg.LinAlgError:
+            raise SingularityError(f"inertia must be invertible; found the singular {I.tolist()}") from None
+        if not np.isfinite(inv).all():
+            raise SingularityError(f"inertia is numerically singular; found {I.tolist()}")
+        _INV_CACHE[key] = inv
     return inv
 
 

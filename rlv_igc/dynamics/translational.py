@@ -106,7 +106,8 @@ def translational_rhs(x, alpha, sigma, vehicle):
     Raises
     ------
     DimensionError, NonFiniteError, ValueError, SingularityError
-        Wrong shape, NaN, ``h < 0``, ``V <= 0``, a pole or vertical flight.
+        Wrong shape, NaN, ``h < 0``, ``V <= 0``, a pole or vertical flight;
+        ``NonFiniteError`` also when the rates overflow (absurd inputs).
 
     Notes
     -----
@@ -164,7 +165,11 @@ def translational_rhs(x, alpha, sigma, vehicle):
     chi_dot = (L * bk.sin(sigma) / (m * V * cg) + V / r * cg * sc * bk.tan(lat)   # eq. (6)
                - 2.0 * W * (bk.tan(gamma) * cl * cc - sl)
                + W**2 * r / (V * cg) * sl * cl * sc)
-    return bk.vertcat(h_dot, lon_dot, lat_dot, V_dot, gamma_dot, chi_dot)
+    out = bk.vertcat(h_dot, lon_dot, lat_dot, V_dot, gamma_dot, chi_dot)
+    if not sym and not np.all(np.isfinite(out)):    # overflow from absurd states (V ~ 1e154 ft/s)
+        raise NonFiniteError(f"the state rates overflow for x = {np.asarray(x, dtype=float).tolist()}, "
+                             f"alpha = {alpha}, sigma = {sigma}")
+    return out
 
 def integrate_translational(vehicle, x0, attitude, t_span, *, events=None, method="RK45", rtol=1e-9,
                             atol=1e-7, max_step=np.inf):

@@ -68,7 +68,7 @@ import casadi as ca
 import numpy as np
 from scipy import sparse
 
-from rlv_igc.errors import DimensionError
+from rlv_igc.errors import DimensionError, NonFiniteError
 from rlv_igc.gpm.guess import Guess
 from rlv_igc.gpm.mesh import Mesh
 from rlv_igc.gpm.nodes import differentiation_matrix, lg_nodes
@@ -375,6 +375,9 @@ class GaussPseudospectral:
         pr, m = self.problem, self.mesh
         t = guess.t0 + 0.5 * (m.tau + 1.0) * (guess.tf - guess.t0)
         x, u = guess.evaluate(t)
+        if x.shape[0] != pr.n_x or u.shape[0] != pr.n_u:
+            raise DimensionError(f"guess must have {pr.n_x} states and {pr.n_u} controls (problem "
+                                 f"{pr.name!r}); found {x.shape[0]} and {u.shape[0]}")
         xs = (x - pr.x_shift[:, None]) / pr.x_scale[:, None]
         us = (u[:, self._lg] - pr.u_shift[:, None]) / pr.u_scale[:, None]
         return np.concatenate(([guess.t0 / pr.t_scale, guess.tf / pr.t_scale],
@@ -422,6 +425,8 @@ class GaussPseudospectral:
         p = np.zeros(0) if p is None else np.asarray(p, dtype=float).ravel()
         if p.shape != (pr.n_p,):
             raise DimensionError(f"p must have shape ({pr.n_p},); found {p.shape}")
+        if not np.all(np.isfinite(p)):
+            raise NonFiniteError(f"p must be finite; found {p.tolist()}")
         lbw, lbg, ubw, ubg = (self._default_bounds if bounds is None
                               else self._bound_vectors(bounds))
         src = guess

@@ -1,0 +1,329 @@
+"""Bad-input matrix (issue 12): every case is a named error or a checked result.
+
+One parametrised test per layer of the pipeline: vehicle files, dynamics,
+GPM, guidance, controller, allocation, theory and the command line. A case
+gives a call and the exception class it must raise (a subclass of
+:class:`~rlv_igc.errors.RlvIgcError` or a documented built-in ``TypeError``/
+``ValueError`` with a message naming the argument), never a raw library
+error (``LinAlgError``, ``OverflowError``, casadi's ``RuntimeError``...) or
+a silent NaN.
+"""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from rlv_igc import cli, gpm
+from rlv_igc import guidance as G
+from rlv_igc.allocation import allocate_active_set, allocate_cvxpy
+from rlv_igc.control import AttitudeController, make_controller
+from rlv_igc.dynamics import euler_rhs, translational_rhs
+from rlv_igc.errors import (DataFileError, DimensionError, InfeasibleError, NonFiniteError,
+                            RlvIgcError, SingularityError)
+from rlv_igc.gpm.examples import brachistochrone
+from rlv_igc.paper import INITIAL_STATE
+from rlv_igc.theory import lemmas as L
+from rlv_igc.vehicle import load_aero_table, load_vehicle
+
+from test_robustness import BAD_VEHICLE_FILES
+
+VEH = load_vehicle()
+I = VEH.inertia
+Z3 = np.zeros(3)
+X6 = np.asarray(INITIAL_STATE, dtype=float)
+
+
+def _x(**kw):
+    names = ("h", "lon", "lat", "V", "gamma", "chi")
+    x = X6.copy()
+    for k, v in kw.items():
+        x[names.index(k)] = v
+    return x
+
+
+def _run(call, err, match=None):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        with pytest.raises(err, match=match) as info:
+            call()
+    assert not type(info.value).__module__.startswith(("numpy", "casadi", "scipy")), info.value
+    return info.value
+
+
+# ----------------------------------------------------------------------------- vehicle files
+@pytest.mark.parametrize("case, text, field", BAD_VEHICLE_FILES, ids=[c[0] for c in BAD_VEHICLE_FILES])
+def test_vehicle_file(tmp_path, case, text, field):
+    text = text(tmp_path) if callable(text) else text
+    p = tmp_path / "v.toml"
+    p.write_text(text)
+    e = _run(lambda: load_vehicle(p), DataFileError)
+    assert field in str(e)
+
+
+@pytest.mark.parametrize("kind", ["missing", "directory", "empty", "not-toml", "utf16", "binary"])
+@pytest.mark.parametrize("loader", [load_vehicle, load_aero_table], ids=["vehicle", "deck"])
+def test_unreadable_data_file(tmp_path, kind, loader):
+    p = tmp_path / "f"
+    if kind == "directory":
+        p.mkdir()
+    elif kind == "empty":
+        p.write_text("")
+    elif kind == "not-toml":
+        p.write_text("= = [")
+    elif kind == "utf16":
+        p.write_bytes("a = 1".encode("utf-16"))
+    elif kind == "binary":
+        p.write_bytes(bytes(range(256)))
+    _run(lambda: loader(p), DataFileError, match="f")
+
+
+# ----------------------------------------------------------------------------- dynamics
+DYNAMICS = [
+    ("x-short", lambda: translational_rhs(X6[:5], 0.5, 0.0, VEH), DimensionError),
+    ("x-nan", lambda: translational_rhs(_x(V=np.nan), 0.5, 0.0, VEH), NonFiniteError),
+    ("x-inf", lambda: translational_rhs(_x(h=np.inf), 0.5, 0.0, VEH), NonFiniteError),
+    ("alpha-nan", lambda: translational_rhs(X6, np.nan, 0.0, VEH), NonFiniteError),
+    ("sigma-inf", lambda: translational_rhs(X6, 0.5, np.inf, VEH), NonFiniteError),
+    ("h-negative", lambda: translational_rhs(_x(h=-1.0), 0.5, 0.0, VEH), ValueError),
+    ("V-zero", lambda: translational_rhs(_x(V=0.0), 0.5, 0.0, VEH), ValueError),
+    ("V-huge-overflow", lambda: translational_rhs(_x(V=1e160), 0.5, 0.0, VEH), NonFiniteError),
+    ("lat-pole", lambda: translational_rhs(_x(lat=np.pi / 2), 0.5, 0.0, VEH), SingularityError),
+    ("gamma-vertical", lambda: translational_rhs(_x(gamma=-np.pi / 2), 0.5, 0.0, VEH), SingularityError),
+    ("omega-short", lambda: euler_rhs([0.0, 0.0], Z3, I), DimensionError),
+    ("omega-nan", lambda: euler_rhs([np.nan, 0, 0], Z3, I), NonFiniteError),
+    ("moment-inf", lambda: euler_rhs(Z3, [0, np.inf, 0], I), NonFiniteError),
+    ("rates-1e200-overflow", lambda: euler_rhs([1e200, 1e200, 0.0], Z3, I), NonFiniteError),
+    ("inertia-singular", lambda: euler_rhs([0.1, 0, 0], Z3, np.zeros((3, 3))), SingularityError),
+    ("inertia-rank1", lambda: euler_rhs([0.1, 0, 0], Z3, np.ones((3, 3))), SingularityError),
+    ("inertia-nan", lambda: euler_rhs([0.1, 0, 0], Z3, np.full((3, 3), np.nan)), NonFiniteError),
+    ("inertia-shape", lambda: euler_rhs([0.1, 0, 0], Z3, np.eye(2)), DimensionError),
+]
+
+
+@pytest.mark.parametrize("case, call, err", DYNAMICS, ids=[c[0] for c in DYNAMICS])
+def test_dynamics(case, call, err):
+    _run(call, err)
+
+
+# ----------------------------------------------------------------------------- GPM
+@pytest.fixture(scope="module")
+def brach():
+    pr = brachistochrone()
+    tr = gpm.GaussPseudospectral(pr, gpm.Mesh.uniform(4, 5))
+    p = np.array([9.80665])
+    return pr, tr, p, tr.solve(p=p)
+
+
+GPM = [
+    ("p-missing", lambda pr, tr, p, s: tr.solve(), DimensionError),
+    ("p-wrong-size", lambda pr, tr, p, s: tr.solve(p=np.zeros(3)), DimensionError),
+    ("p-nan", lambda pr, tr, p, s: tr.solve(p=np.array([np.nan])), NonFiniteError),
+    ("guess-wrong-n-x", lambda pr, tr, p, s: tr.solve(
+        p=p, guess=gpm.Guess(t=np.array([0.0, 1.0]), x=np.zeros((2, 2)), u=np.zeros((1, 2)))), DimensionError),
+    ("guess-not-a-guess", lambda pr, tr, p, s: tr.solve(p=p, guess=np.zeros(5)), TypeError),
+    ("guess-nan", lambda pr, tr, p, s: gpm.Guess(t=np.array([0.0, 1.0]), x=np.full((3, 2), np.nan),
+                                                 u=np.zeros((1, 2))), NonFiniteError),
+    ("guess-x-shape", lambda pr, tr, p, s: gpm.Guess(t=np.array([0.0, 1.0]), x=np.zeros((3, 3)),
+                                                     u=np.zeros((1, 2))), DimensionError),
+    ("guess-t-decreasing", lambda pr, tr, p, s: gpm.Guess(t=np.array([1.0, 0.0]), x=np.zeros((3, 2)),
+                                                          u=np.zeros((1, 2))), ValueError),
+    ("mesh-zero-segments", lambda pr, tr, p, s: gpm.Mesh.uniform(0, 5), ValueError),
+    ("mesh-zero-degree", lambda pr, tr, p, s: gpm.Mesh.uniform(3, 0), ValueError),
+]
+
+
+@pytest.mark.parametrize("case, call, err", GPM, ids=[c[0] for c in GPM])
+def test_gpm(brach, case, call, err):
+    _run(lambda: call(*brach), err)
+
+
+# ----------------------------------------------------------------------------- guidance
+@pytest.fixture(scope="module")
+def online():
+    return G.OnlineGuidance(VEH, G.solve_offline(VEH, "original"), prime=False)
+
+
+GUIDANCE = [
+    ("state-short", lambda og: og.resolve(10.0, np.zeros(7)), DimensionError),
+    ("state-nan", lambda og: og.resolve(10.0, np.full(8, np.nan)), NonFiniteError),
+    ("time-nan", lambda og: og.resolve(np.nan, og.last.x0), NonFiniteError),
+    ("taem-unknown", lambda og: og.resolve(10.0, og.last.x0, taem="nowhere"), ValueError),
+    ("taem-short", lambda og: og.resolve(10.0, og.last.x0, taem=[1.0, 2.0]), ValueError),
+    ("retarget-state-nan", lambda og: og.resolve(10.0, np.full(8, np.nan), taem="retarget"), NonFiniteError),
+    ("parameter-vector-short", lambda og: G.parameter_vector(0.0, np.zeros(6), "original"), DimensionError),
+]
+
+
+@pytest.mark.parametrize("case, call, err", GUIDANCE, ids=[c[0] for c in GUIDANCE])
+def test_guidance(online, case, call, err):
+    taem, last = online.taem.copy(), online.last
+    _run(lambda: call(online), err)
+    np.testing.assert_array_equal(online.taem, taem)      # nothing changed by a failed call
+    assert online.last is last
+
+
+# ----------------------------------------------------------------------------- controller
+CONTROLLER_INIT = [
+    ("inertia-shape", lambda: AttitudeController(np.eye(2)), DimensionError),
+    ("inertia-nan", lambda: AttitudeController(np.full((3, 3), np.nan)), NonFiniteError),
+    ("inertia-asymmetric", lambda: AttitudeController(I + np.triu(np.ones((3, 3)), 1)), ValueError),
+    ("inertia-not-pd", lambda: AttitudeController(-I), ValueError),
+    ("dt-zero", lambda: AttitudeController(I, dt=0.0), ValueError),
+    ("dt-nan", lambda: AttitudeController(I, dt=np.nan), ValueError),
+    ("gains-type", lambda: AttitudeController(I, gains={"K1o": 1.0}), TypeError),
+    ("cos-beta-min-one", lambda: AttitudeController(I, cos_beta_min=1.0), ValueError),
+    ("L-negative", lambda: AttitudeController(I, omega_dot_L=-1.0), ValueError),
+    ("order-3", lambda: AttitudeController(I, omega_dot_order=3), ValueError),
+    ("preset-unknown", lambda: make_controller(I, "fastest"), ValueError),
+    ("unknown-keyword", lambda: make_controller(I, gian=1.0), TypeError),
+]
+_BETA_90 = np.array([0.5, np.pi / 2, 0.0])
+CONTROLLER_STEP = [
+    ("t-nan", dict(t=np.nan), NonFiniteError),
+    ("Theta-short", dict(Theta=np.zeros(2)), DimensionError),
+    ("Theta-nan", dict(Theta=np.array([np.nan, 0, 0])), NonFiniteError),
+    ("omega-inf", dict(omega=np.array([0, np.inf, 0])), NonFiniteError),
+    ("cmd-nan", dict(Theta_cmd=np.array([0, 0, np.nan])), NonFiniteError),
+    ("cmd-dot-shape", dict(Theta_cmd_dot=np.zeros((3, 1))), DimensionError),
+    ("beta-90deg", dict(Theta=_BETA_90), SingularityError),
+    ("cmd-dot-1e300-overflow", dict(Theta_cmd_dot=np.array([1e300, 0, 0])), NonFiniteError),
+    ("cmd-1e200-overflow", dict(Theta_cmd=np.array([1e200, 0, 0])), NonFiniteError),
+    ("omega-1e154-overflow", dict(omega=np.array([1e154, 0, 0])), NonFiniteError),
+]
+
+
+@pytest.mark.parametrize("case, call, err", CONTROLLER_INIT, ids=[c[0] for c in CONTROLLER_INIT])
+def test_controller_construction(case, call, err):
+    _run(call, err)
+
+
+@pytest.mark.parametrize("case, bad, err", CONTROLLER_STEP, ids=[c[0] for c in CONTROLLER_STEP])
+def test_controller_step(case, bad, err):
+    c, ref = make_controller(I), make_controller(I)
+    good = dict(t=0.0, Theta=np.radians([40.0, 1.0, 10.0]), omega=np.full(3, 0.01),
+                Theta_cmd=np.radians([41.0, 0.0, 12.0]), Theta_cmd_dot=np.full(3, 1e-3))
+    np.testing.assert_array_equal(c.step(**good), ref.step(**good))
+    _run(lambda: c.step(**{**good, "t": c.dt, **bad}), err)
+    good["t"] = c.dt                                   # the failed call changed nothing
+    np.testing.assert_array_equal(c.step(**good), ref.step(**good))
+
+
+# ----------------------------------------------------------------------------- allocation
+_B = np.array([[1.0, -1.0, 0.0], [0.0, 0.0, 1.0]])
+_LIM = np.full(3, 0.5)
+ALLOCATION = [
+    ("B-1d", dict(B=np.ones(3)), DimensionError),
+    ("m-size", dict(m=np.zeros(3)), DimensionError),
+    ("lower-size", dict(lower=-np.ones(2)), DimensionError),
+    ("B-nan", dict(B=np.array([[np.nan, 0, 0], [0, 0, 1.0]])), NonFiniteError),
+    ("m-inf", dict(m=np.array([np.inf, 0])), NonFiniteError),
+    ("upper-nan", dict(upper=np.array([0.5, np.nan, 0.5])), NonFiniteError),
+    ("lower-above-upper", dict(lower=np.array([0.6, -0.5, -0.5])), InfeasibleError),
+    ("B-complex", dict(B=_B.astype(complex)), TypeError),
+    ("B-strings", dict(B=[["a", "b", "c"], ["d", "e", "f"]]), TypeError),
+    ("W-delta-negative", dict(W_delta=-np.ones(3)), ValueError),
+    ("W-m-not-pd", dict(W_m=np.array([[1.0, 2.0], [2.0, 1.0]])), ValueError),
+    ("W-delta-shape", dict(W_delta=np.ones(4)), DimensionError),
+    ("failed-index", dict(failed=[5]), IndexError),
+    ("failed-bool", dict(failed=[True]), TypeError),
+    ("stuck-nan", dict(stuck={0: np.nan}), NonFiniteError),
+    ("stuck-and-failed", dict(stuck={0: 0.1}, failed=[0]), ValueError),
+    ("max-iterations-zero", dict(max_iterations=0), ValueError),
+]
+
+
+@pytest.mark.parametrize("solver", [allocate_active_set, allocate_cvxpy], ids=["sls", "cvxpy"])
+@pytest.mark.parametrize("case, bad, err", ALLOCATION, ids=[c[0] for c in ALLOCATION])
+def test_allocation(solver, case, bad, err):
+    if solver is allocate_cvxpy and "max_iterations" in bad:
+        pytest.skip("allocate_cvxpy has no max_iterations")
+    args = {**dict(B=_B, m=np.array([0.4, 0.2]), lower=-_LIM, upper=_LIM), **bad}
+    _run(lambda: solver(**args), err)
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-150, 1.0, 1e150, 1e300])
+@pytest.mark.parametrize("what", ["B", "m", "limits", "all"])
+def test_allocation_success_is_sound(scale, what):
+    """Any scale: success means finite deflections within the limits and a finite residual."""
+    B, m, lo, hi = _B.copy(), np.array([0.4, 0.2]), -_LIM, _LIM
+    if what in ("B", "all"):
+        B = B * scale
+    if what in ("m", "all"):
+        m = m * scale
+    if what in ("limits", "all"):
+        lo, hi = lo * scale, hi * scale
+    res = allocate_active_set(B, m, lo, hi)
+    if res.success:
+        assert np.isfinite(res.delta).all() and np.isfinite(res.residual)
+        assert np.all(res.delta >= lo) and np.all(res.delta <= hi)
+
+
+# ----------------------------------------------------------------------------- theory
+THEORY = [
+    ("lemma2-k1-zero", lambda: L.check_lemma2(0.0, 0.2, 0.35, 0.1), ValueError),
+    ("lemma2-k3-negative", lambda: L.check_lemma2(0.15, 0.2, -0.35, 0.1), ValueError),
+    ("lemma2-k4-nan", lambda: L.check_lemma2(0.15, 0.2, 0.35, np.nan), NonFiniteError),
+    ("lemma2-delta1-negative", lambda: L.check_lemma2(0.15, 0.2, 0.35, 0.1, -1.0), ValueError),
+    ("lemma2-delta2-inf", lambda: L.check_lemma2(0.15, 0.2, 0.35, 0.1, 0.0, np.inf), NonFiniteError),
+    ("lemma2-gain-1e200", lambda: L.check_lemma2(1e200, 0.2, 0.35, 0.1), ValueError),
+    ("lemma2-gain-1e-200", lambda: L.check_lemma2(0.15, 1e-200, 0.35, 0.1), ValueError),
+    ("lemma2-delta-1e200", lambda: L.check_lemma2(0.15, 0.2, 0.35, 0.1, 1e200), ValueError),
+    ("lemma2-matrices-1e200", lambda: L.lemma2_matrices(0.15, 0.2, 1e200, 0.1), ValueError),
+    ("lemma2-decay-1e200", lambda: L.lemma2_decay(0.15, 0.2, 0.35, 1e200), ValueError),
+    ("theorem1-p-half", lambda: L.check_theorem1(0.2, 0.01, 0.5), ValueError),
+    ("theorem1-p-one", lambda: L.check_theorem1(0.2, 0.01, 1.0), ValueError),
+    ("theorem1-p-nan", lambda: L.check_theorem1(0.2, 0.01, np.nan), NonFiniteError),
+    ("theorem1-k1-zero", lambda: L.check_theorem1(0.0, 0.01, 0.8), ValueError),
+    ("theorem1-k2-1e200", lambda: L.check_theorem1(0.2, 1e200, 0.8), ValueError),
+    ("lemma1-c-zero", lambda: L.lemma1_time_bound(1.0, 0.0, 0.5), ValueError),
+]
+
+
+@pytest.mark.parametrize("case, call, err", THEORY, ids=[c[0] for c in THEORY])
+def test_theory(case, call, err):
+    _run(call, err)
+
+
+# ----------------------------------------------------------------------------- CLI
+CLI = [
+    ("missing-vehicle", ["model", "--out", "{tmp}/o", "--vehicle", "{tmp}/nope.toml"], "not found"),
+    ("vehicle-is-directory", ["model", "--out", "{tmp}/o", "--vehicle", "{tmp}"], "directory"),
+    ("vehicle-bad-toml", ["model", "--out", "{tmp}/o", "--vehicle", "{tmp}/bad.toml"], "not valid TOML"),
+    ("trajectory-missing-vehicle", ["trajectory", "--out", "{tmp}/o", "--vehicle", "{tmp}/nope.toml"],
+     "not found"),
+    ("simulate-missing-vehicle", ["simulate", "--out", "{tmp}/o", "--vehicle", "{tmp}/nope.toml"], "not found"),
+    ("alpha-nan", ["model", "--out", "{tmp}/o", "--alpha", "nan"], "finite"),
+    ("t-final-inf", ["model", "--out", "{tmp}/o", "--t-final", "inf"], "finite"),
+    ("tol-word", ["trajectory", "--out", "{tmp}/o", "--tol", "small"], "number"),
+    ("unknown-subcommand", ["fly"], "invalid choice"),
+    ("missing-out", ["model"], "--out"),
+]
+
+
+@pytest.mark.parametrize("case, argv, words", CLI, ids=[c[0] for c in CLI])
+def test_cli(tmp_path, capsys, case, argv, words):
+    """A user error: exit 2 and one line on stderr naming it (argparse: usage + one line)."""
+    (tmp_path / "bad.toml").write_text("= = [")
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    try:
+        code = cli.main(argv)
+    except SystemExit as e:            # argparse's own errors
+        code = e.code
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert "Traceback" not in err and words in err
+    assert len([ln for ln in err.splitlines() if "error" in ln]) == 1
+
+
+def test_cli_version(capsys):
+    with pytest.raises(SystemExit) as e:
+        cli.main(["--version"])
+    assert e.value.code == 0
+    from rlv_igc import __version__
+    assert capsys.readouterr().out.strip() == f"rlv_igc {__version__}"
+
+
+def test_cli_debug_shows_the_named_error(tmp_path):
+    with pytest.raises(RlvIgcError, match="not found"):
+        cli.main(["--debug", "model", "--out", str(tmp_path / "o"), "--vehicle", str(tmp_path / "no.toml")])
