@@ -29,6 +29,7 @@ import numpy as np
 
 from rlv_igc.backend import is_symbolic
 from rlv_igc.vehicle.data_dir import DATA_DIR
+from rlv_igc.vehicle.datafile import numeric, read_text
 from rlv_igc.errors import DataFileError, DimensionError, NonFiniteError
 
 __all__ = ["BettsAero", "TableAero", "ScaledAero", "load_aero_table", "DEFAULT_TABLE_PATH", "FULL_TABLE_PATH"]
@@ -95,8 +96,15 @@ class TableAero:
 
     Notes
     -----
-    Outside the grid the B-spline extrapolates; callers should keep alpha
-    and Mach within the grid (bounds in the optimiser).
+    Outside the grid the deck is *clamped*: ``alpha`` and Mach are moved to
+    the nearest grid edge before interpolation, so a coefficient is held at
+    its edge value (zero gradient along the clamped direction). casadi's
+    B-spline alone returns exactly 0 outside its grid, which would switch
+    lift and drag off just below ``alpha = alpha_grid[0]`` or above the top
+    Mach; clamping never does. Inside the closed grid the values and the
+    derivatives are the B-spline's, unchanged. Keep alpha and Mach within
+    the grid where accuracy matters (bounds in the optimiser); use
+    :meth:`contains` to check.
 
     Examples
     --------
@@ -155,9 +163,14 @@ class TableAero:
         if name not in self._fun:
             raise KeyError(f"no table named {name!r}; have {self.names}")
         f = self._fun[name]
+        (a0, a1), (m0, m1) = self.alpha_grid[[0, -1]], self.mach_grid[[0, -1]]
         if is_symbolic(alpha, mach):
-            return f(ca.vertcat(alpha, mach))
+            return f(ca.vertcat(_clamp_symbolic(alpha, a0, a1), _clamp_symbolic(mach, m0, m1)))
         aa, mm = np.broadcast_arrays(np.asarray(alpha, dtype=float), np.asarray(mach, dtype=float))
+        for arg, v in (("alpha", aa), ("mach", mm)):
+            if not np.all(np.isfinite(v)):
+                raise NonFiniteError(f"{arg} must be finite to evaluate table {name!r}; found {v}")
+        aa, mm = np.clip(aa, a0, a1), np.clip(mm, m0, m1)       # clamped extrapolation
         shape = aa.shape
         pts = np.vstack([aa.ravel(), mm.ravel()])
         if pts.shape[1] == 1:
@@ -165,6 +178,19 @@ class TableAero:
         else:
             out = np.array(f.map(pts.shape[1])(pts)).ravel()
         return out.reshape(shape) if shape else out[0]
+
+    def contains(self, alpha, mach):
+        """True where ``(alpha, mach)`` lies in the closed grid (no clamping).
+
+        Examples
+        --------
+        >>> tab = load_aero_table()
+        >>> tab.contains(np.deg2rad([-1.0, 40.0]), 10.0).tolist()
+        [False, True]
+        """
+        aa, mm = np.broadcast_arrays(np.asarray(alpha, dtype=float), np.asarray(mach, dtype=float))
+        return ((aa >= self.alpha_grid[0]) & (aa <= self.alpha_grid[-1])
+                & (mm >= self.mach_grid[0]) & (mm <= self.mach_grid[-1]))
 
     def CL(self, alpha, mach):
         """Lift coefficient from the ``CL`` table."""
@@ -221,6 +247,16 @@ class ScaledAero:
         return self.CD_scale * self.base.CD(alpha, mach)
 
 
+def _clamp_symbolic(x, lo, hi):
+    """``x`` clamped to ``[lo, hi]`` with derivative 1 on the closed interval.
+
+    ``if_else`` rather than ``fmin``/``fmax``: casadi gives ``fmax`` the
+    derivative 1/2 at ``x == lo``, which would change the B-spline's
+    derivative exactly at the grid edge.
+    """
+    return ca.if_else(x < lo, lo, ca.if_else(x > hi, hi, x))
+
+
 def load_aero_table(path=None):
     """Load a gridded aero deck from a JSON file and validate it.
 
@@ -242,10 +278,14 @@ def load_aero_table(path=None):
     Raises
     ------
     DataFileError
-        A field is missing, a unit is not one we know, the source is empty
-        or a bare "surrogate" without its reason.
+        The file is missing, a directory, not UTF-8 or not JSON; a field is
+        missing or unknown (misspelled); a grid or table holds a boolean, a
+        string or a ragged list; a grid is not strictly increasing; the
+        ``CD`` table has a negative entry; a unit is not one we know; the
+        source is empty or a bare "surrogate" without its reason.
     DimensionError, NonFiniteError
-        A table has the wrong shape or holds NaN/inf.
+        A table has the wrong shape or holds NaN/inf (the message names
+        the file and the table).
 
     Examples
     --------
@@ -253,21 +293,25 @@ def load_aero_table(path=None):
     ['CD', 'CL']
     """
     path = Path(DEFAULT_TABLE_PATH if path is None else path)
+    text = read_text(path, "aero table file")
     try:
-        raw = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise DataFileError(f"aero table file not found: {path}") from None
+        raw = json.loads(text)
     except json.JSONDecodeError as e:
         raise DataFileError(f"aero table {path} is not valid JSON: {e}") from None
+    if not isinstance(raw, dict):
+        raise DataFileError(f"aero table {path} must hold a JSON object; found {type(raw).__name__}")
     for key in ("alpha", "alpha_unit", "mach", "mach_unit", "source", "tables"):
         if key not in raw:
             raise DataFileError(f"aero table {path} lacks the field {key!r}")
+    unknown = sorted(set(raw) - {"alpha", "alpha_unit", "mach", "mach_unit", "source", "tables"})
+    if unknown:
+        raise DataFileError(f"aero table {path}: unknown field {unknown[0]!r} (misspelled?)")
+    alpha = numeric(raw["alpha"], f"aero table {path}: field 'alpha'")
+    mach = numeric(raw["mach"], f"aero table {path}: field 'mach'")
     unit = raw["alpha_unit"]
     if unit == "deg":
-        alpha = np.deg2rad(np.asarray(raw["alpha"], dtype=float))
-    elif unit == "rad":
-        alpha = np.asarray(raw["alpha"], dtype=float)
-    else:
+        alpha = np.deg2rad(alpha)
+    elif unit != "rad":
         raise DataFileError(f"aero table {path}: alpha_unit must be 'deg' or 'rad'; found {unit!r}")
     if raw["mach_unit"] != "1":
         raise DataFileError(f"aero table {path}: mach_unit must be '1' (dimensionless); found {raw['mach_unit']!r}")
@@ -275,5 +319,30 @@ def load_aero_table(path=None):
     if not src or src.lower().rstrip(":") == "surrogate":
         raise DataFileError(f"aero table {path}: 'source' must be a citation or 'surrogate: <reason>'; "
                             f"found {src!r}")
-    tables = {k: np.asarray(v, dtype=float) for k, v in raw["tables"].items()}
-    return TableAero(alpha, np.asarray(raw["mach"], dtype=float), tables, source=raw["source"])
+    if not isinstance(raw["tables"], dict):
+        raise DataFileError(f"aero table {path}: field 'tables' must map names to tables")
+    tables = {}
+    for k, v in raw["tables"].items():
+        where = f"aero table {path}: table {k!r}"
+        try:
+            tables[k] = numeric(v, where)
+        except DataFileError as e:
+            if "must be finite" not in str(e):
+                raise
+            t = np.asarray(v, dtype=float)
+            raise NonFiniteError(f"aero table {path}: table {k!r} holds NaN or inf at "
+                                 f"{np.argwhere(~np.isfinite(t)).tolist()}") from None
+    if "CD" in tables and np.any(tables["CD"] < 0):
+        bad = np.argwhere(tables["CD"] < 0)[0].tolist()
+        raise DataFileError(f"aero table {path}: table 'CD' must be non-negative (drag); found "
+                            f"{tables['CD'][tuple(bad)]} at {bad}")
+    try:
+        return TableAero(alpha, mach, tables, source=raw["source"])
+    except DataFileError:
+        raise
+    except DimensionError as e:
+        raise DimensionError(f"aero table {path}: {e}") from None
+    except NonFiniteError as e:
+        raise NonFiniteError(f"aero table {path}: {e}") from None
+    except ValueError as e:
+        raise DataFileError(f"aero table {path}: {e}") from None
