@@ -148,21 +148,17 @@ def _predict(plan, vehicle, x8_now, t_now, t_next, n_steps=4):
     h = (t_next - t_now) / n_steps
     if h <= 0.0:
         return np.array(x8_now, dtype=float)
-
-    def f(t, y):
-        a, s = plan.interpolate(np.clip([t], plan.t0, plan.tf))[0][6:8, 0]
-        return translational_rhs(y, a, s, vehicle)
-
-    t = t_now
-    for _ in range(n_steps):
-        k1 = f(t, x)
-        k2 = f(t + h / 2, x + h / 2 * k1)
-        k3 = f(t + h / 2, x + h / 2 * k2)
-        k4 = f(t + h, x + h * k3)
+    # the plan's attitude at every RK4 stage time, in one interpolation
+    ts = t_now + 0.5 * h * np.arange(2 * n_steps + 1)
+    att = plan.interpolate(np.clip(ts, plan.t0, plan.tf))[0][6:8]
+    for i in range(n_steps):
+        a0, a1, a2 = att[:, 2 * i], att[:, 2 * i + 1], att[:, 2 * i + 2]
+        k1 = translational_rhs(x, a0[0], a0[1], vehicle)
+        k2 = translational_rhs(x + h / 2 * k1, a1[0], a1[1], vehicle)
+        k3 = translational_rhs(x + h / 2 * k2, a1[0], a1[1], vehicle)
+        k4 = translational_rhs(x + h * k3, a2[0], a2[1], vehicle)
         x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        t += h
-    a, s = plan.interpolate(np.clip([t_next], plan.t0, plan.tf))[0][6:8, 0]
-    return np.concatenate([x, [a, s]])
+    return np.concatenate([x, att[:, -1]])
 
 
 def _initial_truth(vehicle, plan):
