@@ -172,5 +172,5 @@ def test_paper_gains_fly_compensated_and_diverge_uncompensated():
     assert ok["stop_reason"] == "taem_reached" and bad["stop_reason"] == "path_violation"
     assert 30.0 < bad["flight_time_s"] < 45.0                                  # ~37 s
     assert bad["load_factor"].max() > 1.02 * bad["limit"]
-    assert np.all(ok["jump_sigma_deg"] == 0.0) and bad["jump_sigma_deg"].max() > 1.0
+    assert np.all(np.abs(ok["jump_sigma_deg"]) < 1e-9) and bad["jump_sigma_deg"].max() > 1.0   # rounding-level with compensation
     assert ok["t"].max() <= 60.0 and ok["switch_t"].size == ok["jump_alpha_deg"].size
