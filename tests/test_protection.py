@@ -263,27 +263,26 @@ def _flight(vehicle, **kw):
     return fly(flight_case(1, vehicle=vehicle, record_every=20, **kw))
 
 
+def _within_limits(h):
+    s = h.meta["summary"]
+    assert h.stop_reason == "time_limit", h.message                        # flew through the peak
+    for name, lim in s["path_limits"].items():
+        assert s["path_max"][name] <= 1.01 * lim, (name, s["path_max"][name], lim)
+    return s
+
+
 @pytest.mark.slow
-# Found at the end of the session that read the re-plan's density as min(K_L, K_D): an 8 % lift
-# jump at 90.5 s is now planned as lift (rightly), the plan rides the load-factor limit, and the
-# limiter lets n reach 2.55 g (also with u = 0). It held under the earlier max(K_L, K_D) reading
-# only because that reading took the jump as density and kept qbar 8 % lower. Open (issue 18);
-# the 350 dispersed default flights of the committed robust stores reach at most 1.0087 x n_max.
-@pytest.mark.xfail(strict=True, reason="issue 18: the limiter does not hold an 8 % lift jump "
-                                       "between re-solves within 1 % (2.55 g)")
 @pytest.mark.parametrize("u", [0.0, 0.1])
 def test_a_truth_jump_between_re_solves_stays_within_1_percent_with_protection(vehicle, lift_jump, u):
-    # the re-plans keep the nominal model: without protection they drive n past its limit
+    # the limiter alone: the re-plans keep the nominal model (estimator off), so without
+    # protection they drive n past its limit (2.55 g), with it n stays within 1 %
     bare = _flight(vehicle, t_final=150.0, truth_change=lift_jump, path_protection=False,
-                   density_uncertainty=u)
+                   density_uncertainty=u, estimator=False)
     assert bare.stop_reason == "path_violation"
     assert bare.meta["summary"]["path_max"]["load_factor"] > 1.01 * 2.5
     prot = _flight(vehicle, t_final=150.0, truth_change=lift_jump, path_protection=True,
-                   density_uncertainty=u)
-    s = prot.meta["summary"]
-    assert prot.stop_reason == "time_limit", prot.message                  # flew through the peak
-    for name, lim in s["path_limits"].items():
-        assert s["path_max"][name] <= 1.01 * lim, (name, s["path_max"][name], lim)
+                   density_uncertainty=u, estimator=False)
+    s = _within_limits(prot)
     assert s["protection"]["first_active_t_s"] > lift_jump[0]
     assert s["protection"]["max_cut_alpha_deg"] > 0.0
     # the commands it flew stay continuous: no step above the rate bounds over 20 samples
@@ -292,9 +291,27 @@ def test_a_truth_jump_between_re_solves_stays_within_1_percent_with_protection(v
 
 
 @pytest.mark.slow
+def test_the_default_scheme_senses_a_truth_jump_and_holds_the_limits(vehicle, lift_jump):
+    # the default scheme (estimator, limiter): the IMU senses the new truth's forces, the
+    # estimate of K_L moves to the jump's 1.08 and the limiter bites from the next period.
+    # Until this test, a scheduled truth change reached the plant but not the IMU (the
+    # estimator and the limiter sensed the old truth: the limiter never acted, n hit 2.55 g)
+    h = _flight(vehicle, t_final=150.0, truth_change=lift_jump)
+    s = _within_limits(h)
+    assert s["protection"]["first_active_t_s"] == pytest.approx(lift_jump[0], abs=0.15)
+    K_L = h.lift_scale_est[(h.t > 120.0) & (h.t < 150.0)]
+    assert np.all(np.abs(K_L - 1.08) < 0.03 * 1.08), (K_L.min(), K_L.max())
+    K_D = h.drag_scale_est[(h.t > 120.0) & (h.t < 150.0)]
+    assert np.all(np.abs(K_D - 1.0) < 0.03), (K_D.min(), K_D.max())
+
+
+@pytest.mark.slow
 def test_terminal_feedback_meets_35_after_a_truth_change_in_the_last_10_s(vehicle):
-    # 3 % more lift and drag from 8 s before the h_f crossing (nominal crossing at ~725 s)
-    late = (717.0, vehicle.replace(aero=ScaledAero(vehicle.aero, 1.03, 1.03)))
+    # 5 % more lift and drag from 4.9 s before the h_f crossing (nominal crossing at ~725.9 s),
+    # inside the last 5 s, after the last re-solve: no re-plan sees it (the estimator does; a
+    # change 3 s earlier is absorbed by the last re-plans, and holding their plan meets (35)).
+    # Flown: hold 5.5 ft/s, 0.170 deg at the crossing; feedback 0.009 ft/s, 0.002 deg
+    late = (721.0, vehicle.replace(aero=ScaledAero(vehicle.aero, 1.05, 1.05)))
     hold = _flight(vehicle, truth_change=late, terminal="hold")
     fb = _flight(vehicle, truth_change=late, terminal="feedback")
     assert hold.stop_reason == "taem_missed", hold.meta["summary"]["terminal_error"]

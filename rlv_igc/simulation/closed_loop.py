@@ -353,6 +353,7 @@ def fly(case, *, offline=None, progress=None, kernel_backend="compiled"):
         if k_change is not None and k0 >= k_change:
             kernel.set_truth(case.truth_change[1], (1.0 + case.inertia_error) * np.asarray(
                 case.truth_change[1].inertia, dtype=float))
+            sensing.set_truth(case.truth_change[1])     # the IMU senses the new truth's forces
             k_change = None
         # --- guidance task: activate a finished plan, start the next solve
         if pending is not None and k0 >= pending[0]:
