@@ -545,3 +545,72 @@ def test_input_checks():
         fl.ClosedLoopKernel(V0, make_controller(V0.inertia), backend="fortran")
     with pytest.raises(RuntimeError, match="compiled"):
         loop.load(X0, 0)
+
+
+# ---------------------------------------------------------------- the navigated state in the 5 ms loop
+def _nav_errors(n, scale=50.0, seed=3):
+    """A seeded navigation-error stream of n samples, ``scale`` x the default sizes (so it shows)."""
+    from rlv_igc.navigation.navstate import NAVIGATION_ERROR, Navigator
+
+    return scale * Navigator(NAVIGATION_ERROR, DT, seed).ahead(n)
+
+
+@needs_cc
+def test_kernel_matches_reference_lockstep_with_a_navigation_error():
+    fast, ref = _pair()
+    n = 400
+    Tc, Tcd = _command(n)
+    E = _nav_errors(n)
+    ref.reset(X0)
+    a, b = [], []
+    for k in range(n):
+        fast.load(ref.x, ref.k, fl.controller_state(ref.controller), ref._warm)
+        a.append(fast.run(Tc[k:k + 1], Tcd[k:k + 1], x_err=E[k:k + 1]).raw[0])
+        b.append(ref.run(Tc[k:k + 1], Tcd[k:k + 1], x_err=E[k:k + 1]).raw[0])
+    _assert_rows_close(np.array(a), np.array(b), LOCKSTEP_REL)
+
+
+@needs_cc
+def test_a_zero_navigation_error_is_the_truth_bit_for_bit():
+    n = 300
+    Tc, Tcd = _command(n)
+    runs = []
+    for x_err in (None, np.zeros((n, 12))):
+        k = fl.ClosedLoopKernel(V0, make_controller(V0.inertia, "tuned"), verbose=False)
+        k.reset(X0)
+        runs.append(k.run(Tc, Tcd, x_err=x_err).raw.copy())
+    assert np.array_equal(runs[0], runs[1])
+
+
+@needs_cc
+def test_the_loop_regulates_the_navigated_attitude_not_the_truth():
+    # a constant 0.5 deg error on the navigated alpha: the controller drives the navigated alpha
+    # to the command, so the truth settles 0.5 deg below it; the record keeps the truth
+    n = 4000                                      # 20 s
+    Tc = np.tile([ALPHA0, 0.0, 0.0], (n, 1))
+    Tcd = np.zeros((n, 3))
+    E = np.zeros((n, 12))
+    E[:, 6] = math.radians(0.5)
+    out = {}
+    for name, x_err in (("truth", None), ("biased", E)):
+        k = fl.ClosedLoopKernel(V0, make_controller(V0.inertia, "tuned"), verbose=False)
+        k.reset(X0)
+        res = k.run(Tc, Tcd, x_err=x_err)
+        assert res.ok
+        out[name] = fl.record_views(res.raw)["x"][:, 6]
+    last = slice(-400, None)                      # the last 2 s
+    assert np.abs(out["truth"][last] - ALPHA0).max() < math.radians(0.02)
+    assert np.abs(out["biased"][last] - (ALPHA0 - math.radians(0.5))).max() < math.radians(0.02)
+
+
+def test_navigation_error_input_is_checked_and_leaves_the_kernel_as_it_was():
+    loop = fl.ClosedLoopKernel(V0, make_controller(V0.inertia, "tuned"), backend="numpy")
+    loop.reset(X0)
+    Tc, Tcd = _command(3)
+    with pytest.raises(ValueError, match=r"x_err must have shape \(3, 12\)"):
+        loop.run(Tc, Tcd, x_err=np.zeros((2, 12)))
+    bad = np.zeros((3, 12))
+    bad[1, 6] = np.nan
+    with pytest.raises(NonFiniteError, match="x_err"):
+        loop.run(Tc, Tcd, x_err=bad)
+    assert loop.k == 0 and np.array_equal(loop.x, X0)

@@ -302,3 +302,19 @@ def test_a_truth_jump_reaches_the_estimates(vehicle):
     s.sense(x, 2000)
     np.testing.assert_allclose(s.estimates[1999], 1.0, atol=1e-3)
     np.testing.assert_allclose(s.estimates[-1], [1.0, 1.2], rtol=1e-3)
+
+
+def test_the_attitude_loop_flies_the_navigated_attitude(vehicle):
+    # the off-line plan and no limiter: only the 5 ms loop acts on what it sees, so two flights,
+    # navigation error on and off, differ by what the controller was shown: alpha_on - alpha_off
+    # follows -e_alpha, the navigated alpha's error (the same seeded stream, regenerated here)
+    alpha = {}
+    for nav in (False, True):
+        c = flight_case(1, vehicle=vehicle, t_final=10.0, guidance="offline", path_protection=False,
+                        navigation_error=nav, record_every=1)
+        alpha[nav] = fly(c).alpha
+    e = Navigator(NAVIGATION_ERROR, c.dt, c.seed).ahead(alpha[True].size)[:, 6]
+    d = alpha[True] - alpha[False]
+    late = slice(1000, None)                          # 5-10 s, after the first transient
+    assert np.mean(d[late]) == pytest.approx(-np.mean(e[late]), rel=0.05)
+    assert np.max(np.abs(d[late] + e[late])) < 0.4 * np.max(np.abs(e[late]))

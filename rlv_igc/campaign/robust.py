@@ -8,8 +8,7 @@ default scheme (on-board estimates of ``K_L, K_D`` in the re-plans, the
 density-driven limits planned against the highest density the sensing
 allows, the sensed-load limiter between re-solves, the terminal feedback
 down to the ``h_f`` crossing); each ablation switches one part off, on the
-first 25 draws (the issue asks for 50; 25 is what this session's machine time
-allowed, and a rerun of the command with ``--runs 50`` completes a store).
+first 50 draws.
 
 :data:`ROBUST_CAMPAIGNS` is the one list: ``notebooks/robust_campaign.ipynb``
 shows it, ``tests/test_robust_campaign.py`` checks each store against its
@@ -38,12 +37,14 @@ def _entry(label, flags, runs, **changes):
 #: :class:`~rlv_igc.campaign.CampaignSpec` attributes its ``campaign.json`` must read back as.
 ROBUST_CAMPAIGNS = {
     "case1-robust": _entry("default scheme, full dispersions", [], 200),
-    "case1-robust-no-estimator": _entry("without the estimator", ["--estimator", "off"], 25,
+    "case1-robust-no-estimator": _entry("without the estimator", ["--estimator", "off"], 50,
                                         estimator=False),
     "case1-robust-hold": _entry("without the terminal feedback (last plan held)",
-                                ["--terminal", "hold"], 25, terminal="hold"),
+                                ["--terminal", "hold"], 50, terminal="hold"),
     "case1-robust-no-protection": _entry("without the sensed-load limiter",
-                                         ["--path-protection", "off"], 25, path_protection=False),
+                                         ["--path-protection", "off"], 50, path_protection=False),
+    "case1-robust-density0": _entry("without the density allowance (u = 0)",
+                                    ["--density-uncertainty", "0"], 50, density_uncertainty=0.0),
     "case1-paper-robust": _entry("default scheme, the paper's uncertainty classes only",
                                  ["--dispersion", "paper"], 50),
     "case2-robust": _entry("default scheme, Case 2 (retargeting), full dispersions",
@@ -55,6 +56,7 @@ ABLATIONS = {
     "case1-robust-no-estimator": "on-board estimates of K_L, K_D",
     "case1-robust-hold": "terminal feedback",
     "case1-robust-no-protection": "sensed-load limiter",
+    "case1-robust-density0": "density allowance",
 }
 
 
@@ -64,7 +66,7 @@ def command_line(name, out="DIR"):
     Examples
     --------
     >>> command_line("case1-robust-hold")
-    'python -m rlv_igc campaign --out DIR/case1-robust-hold --workers 2 --runs 25 --terminal hold'
+    'python -m rlv_igc campaign --out DIR/case1-robust-hold --workers 2 --runs 50 --terminal hold'
     """
     if name not in ROBUST_CAMPAIGNS:
         raise KeyError(f"no robust campaign {name!r}; known: {sorted(ROBUST_CAMPAIGNS)}")

@@ -98,6 +98,7 @@ class Navigator:
         self._phi = math.exp(-self.dt / model.tau)
         self._rng = np.random.default_rng([int(seed), 18, NAV_STREAM])
         self.error = self._sigma * self._rng.standard_normal(12)     # stationary start
+        self._ahead = np.zeros((0, 12))     # errors of the next samples, drawn, not yet consumed
 
     def current(self, x_true):
         """The navigated state at the current sample (the error is not advanced), shape (12,)."""
@@ -105,6 +106,38 @@ class Navigator:
         if x.shape != (12,):
             raise DimensionError(f"x_true must have shape (12,); found {x.shape}")
         return x + self.error if self.enabled else x
+
+    def _draw(self, n):
+        """Extend the drawn-ahead errors by ``n`` samples."""
+        phi = self._phi
+        last = self._ahead[-1] if self._ahead.shape[0] else self.error
+        w = math.sqrt(1.0 - phi * phi) * self._sigma * self._rng.standard_normal((n, 12))
+        # e_k = phi e_(k-1) + w_k, the first row continuing from the last error drawn
+        e, _ = lfilter([1.0], [1.0, -phi], w, axis=0, zi=(phi * last)[None, :])
+        self._ahead = np.concatenate([self._ahead, e]) if self._ahead.shape[0] else e
+
+    def ahead(self, n):
+        """The errors of the next ``n`` samples, shape (n, 12), without advancing (None when disabled).
+
+        What the 5 ms loop adds to the truth before the attitude controller and the allocator
+        see it; :meth:`navigated` then consumes the same rows (the same stream as without the
+        look-ahead).
+
+        Examples
+        --------
+        >>> nav = Navigator(NAVIGATION_ERROR, dt=0.005, seed=1)
+        >>> e = nav.ahead(4)
+        >>> bool(np.array_equal(nav.navigated(np.zeros((4, 12))), e))
+        True
+        """
+        if not self.enabled:
+            return None
+        n = int(n)
+        if n < 0:
+            raise DomainError(f"n must be >= 0 samples; found {n}")
+        if self._ahead.shape[0] < n:
+            self._draw(n - self._ahead.shape[0])
+        return self._ahead[:n].copy()
 
     def navigated(self, x_true):
         """The navigated states of ``n`` consecutive samples (advances the error by ``n`` samples).
@@ -122,11 +155,11 @@ class Navigator:
         x = np.array(x_true, dtype=float)
         if x.ndim != 2 or x.shape[1] != 12:
             raise DimensionError(f"x_true must have shape (n, 12); found {x.shape}")
-        if not self.enabled or x.shape[0] == 0:
+        n = x.shape[0]
+        if not self.enabled or n == 0:
             return x
-        phi = self._phi
-        w = math.sqrt(1.0 - phi * phi) * self._sigma * self._rng.standard_normal(x.shape)
-        # e_k = phi e_(k-1) + w_k, the first row continuing from the held error
-        e, _ = lfilter([1.0], [1.0, -phi], w, axis=0, zi=(phi * self.error)[None, :])
+        if self._ahead.shape[0] < n:
+            self._draw(n - self._ahead.shape[0])
+        e, self._ahead = self._ahead[:n], self._ahead[n:]
         self.error = e[-1].copy()
         return x + e

@@ -396,9 +396,11 @@ class Case:
         on-board estimates of the lift and drag multipliers ``K_L, K_D``,
         :class:`rlv_igc.navigation.AeroScaleEstimator`, which always runs and
         is recorded; False: the re-plans keep the nominal model) and
-        ``navigation_error`` (default False: guidance and estimator see the
-        truth state; True: the navigated state, truth plus the seeded error
-        of :class:`rlv_igc.navigation.Navigator`; beyond the paper, issue 18),
+        ``navigation_error`` (default False: the flight software sees the
+        truth state; True: guidance, estimator, limiter, terminal feedback
+        and the 5 ms attitude controller and allocator see the navigated
+        state, truth plus the seeded error of
+        :class:`rlv_igc.navigation.Navigator`; beyond the paper, issue 18),
         ``path_protection`` (the sensed-load limiter of
         :mod:`rlv_igc.guidance.protection` between re-solves; default True,
         issue 18: the ablation of ``notebooks/robust_campaign.ipynb`` shows

@@ -415,7 +415,7 @@ def fly(case, *, offline=None, progress=None, kernel_backend="compiled"):
         t = (k0 + np.arange(n)) * dt
         Tc, Tcd = _plan_commands(plan, t)
         if onboard is None:
-            res = kernel.run(Tc, Tcd, out=rec[k0:])
+            res = kernel.run(Tc, Tcd, out=rec[k0:], x_err=sensing.x_error(n))
         else:                   # path protection / terminal feedback between re-solves
             scales = sensing.resolve_keywords(guidance) if guidance is not None else {}
             res = onboard.run(kernel, plan, Tc, Tcd, t, rec[k0:], taem=taem,

@@ -710,7 +710,7 @@ def _interior_allocation_full(B, m, Winv, lo, hi, Y, delta):
 @njit(cache=True)
 def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
                 lower, upper, W_delta, Winv, Lt, fixed, fixed_val, alloc_delta, alloc_ws, imax,
-                h_min, rec, k_cmd, act_q, act_state, rate, prev_cmd):
+                h_min, rec, k_cmd, act_q, act_state, rate, prev_cmd, x_err):
     """Run ``N`` consecutive 5 ms samples of the closed loop (compiled).
 
     Parameters
@@ -763,6 +763,10 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
     prev_cmd : ndarray, shape (8,)
         The previous sample's allocated deflections, rad (NaN: none);
         updated in place.
+    x_err : ndarray, shape (N, 12) or (0, 12)
+        Navigation error of each sample: the controller and the allocator
+        see ``x + x_err[k]`` (the navigated state), the truth flies ``x``;
+        empty: they see the truth.
 
     Returns
     -------
@@ -798,6 +802,8 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
     a_cur = np.empty(N_ACT_STATE)
     stages = np.empty(3 * N_DELTA)
     peak = np.empty(N_DELTA)
+    xm = np.empty(N_STATE)              # the state the flight software sees
+    err_on = x_err.shape[0] > 0
     nfix = 0
     for j in range(N_DELTA):
         if fixed[j]:
@@ -808,9 +814,10 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
         row[_C_T] = t
         for i in range(N_STATE):
             row[_C_X + i] = x[i]
+            xm[i] = x[i] + x_err[k, i] if err_on else x[i]
         for i in range(3):
-            Theta[i] = x[6 + i]
-            omega[i] = x[9 + i]
+            Theta[i] = xm[6 + i]
+            omega[i] = xm[9 + i]
             tc[i] = Theta_cmd[k, i]
             # eq. (13) (errata C2): Theta*_dot = u* + k (Theta_des - Theta); k = 0 gives u* alone
             tcd[i] = Theta_cmd_dot[k, i] + k_cmd[i] * (tc[i] - Theta[i])
@@ -831,7 +838,7 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
         bound_full = 0.0
         for j in range(N_DELTA):
             bound_full = max(bound_full, abs(lo_k[j]), abs(hi_k[j]))
-        _c_alloc(fn[1], x, M0, Bcm)
+        _c_alloc(fn[1], xm, M0, Bcm)          # the nominal vehicle at the navigated state
         for i in range(3):
             for j in range(N_DELTA):
                 B[i, j] = Bcm[i + 3 * j]
@@ -1058,7 +1065,7 @@ def record_views(rec):
 def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lower, upper,
                           W_delta=None, W_m=None, failed=None, stuck=None, warm_start=None,
                           h_min=-math.inf, rec=None, k_cmd=(0.0, 0.0, 0.0), max_iterations=MAX_ITERATIONS,
-                          act_q=None, act_state=None, rate=None, prev_cmd=None):
+                          act_q=None, act_state=None, rate=None, prev_cmd=None, x_err=None):
     """The readable Python loop that :func:`run_samples` compiles.
 
     Parameters
@@ -1096,6 +1103,9 @@ def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lo
     prev_cmd : ndarray, shape (8,), optional
         The previous allocated deflections, rad (NaN: none); updated in
         place. Required with ``rate``.
+    x_err : array_like, shape (N, 12), optional
+        Navigation error of each sample: the controller and the allocator
+        see ``x + x_err[k]``, the truth flies ``x`` (None: they see the truth).
 
     Returns
     -------
@@ -1122,16 +1132,18 @@ def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lo
     rate_on = rate is not None and bool(np.isfinite(rate).any())
     if rate_on and (prev_cmd is None or np.shape(prev_cmd) != (N_DELTA,)):
         raise DimensionError(f"rate needs prev_cmd of shape ({N_DELTA},)")
+    x_err = None if x_err is None else _check_x_err(x_err, N)
     for k in range(N):
         t = (k0 + k) * dt
         row = rec[k]
         row[_C_T] = t
         row[RECORD_SLICES["x"]] = x
         row[RECORD_SLICES["Theta_cmd"]] = Tc[k]
-        tcd_k = Tcd[k] + k_cmd * (Tc[k] - x[6:9])      # eq. (13), errata C2 (k = 0: u* alone)
+        xm = x if x_err is None else x + x_err[k]      # what the flight software sees
+        tcd_k = Tcd[k] + k_cmd * (Tc[k] - xm[6:9])     # eq. (13), errata C2 (k = 0: u* alone)
         row[RECORD_SLICES["Theta_cmd_dot"]] = tcd_k
         try:
-            M_cmd = controller.step(t, x[6:9], x[9:12], Tc[k], tcd_k)        # eqs. (22)-(25)
+            M_cmd = controller.step(t, xm[6:9], xm[9:12], Tc[k], tcd_k)      # eqs. (22)-(25)
         except SingularityError:
             return STATUS_SINGULARITY, k, rec, warm_start
         except NonFiniteError:
@@ -1142,7 +1154,7 @@ def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lo
                           ("dF2_hat", st.dF2_hat), ("x2o", st.x2o), ("x2i", st.x2i)):
             row[RECORD_SLICES[name]] = val
         row[RECORD_SLICES["M_cmd"]] = M_cmd
-        M0, B = plant.alloc_terms(x)                                           # eq. (33)
+        M0, B = plant.alloc_terms(xm)                                          # eq. (33)
         rate_kw = {}
         if rate_on and not np.isnan(prev_cmd).any():                           # the rate box
             rate_kw = {"delta_prev": prev_cmd.copy(), "rate_limit": rate, "dt": dt}
@@ -1469,7 +1481,7 @@ class ClosedLoopKernel:
         """Controller states (compiled backend: :func:`controller_state` layout)."""
         return self._S if self.backend == "compiled" else controller_state(self.controller)
 
-    def run(self, Theta_cmd, Theta_cmd_dot, out=None):
+    def run(self, Theta_cmd, Theta_cmd_dot, out=None, x_err=None):
         """Run one interval of ``N`` samples from the current state.
 
         Parameters
@@ -1480,6 +1492,10 @@ class ClosedLoopKernel:
             Their rates, rad/s.
         out : ndarray, shape (>= N, N_RECORD), optional
             Rows to write into (e.g. a slice of a whole-flight buffer).
+        x_err : array_like, shape (N, 12), optional
+            Navigation error of each sample: the attitude controller and
+            the allocator see the navigated state ``x + x_err[k]``, the truth
+            flies ``x`` and the record holds ``x`` (None: they see the truth).
 
         Returns
         -------
@@ -1494,6 +1510,7 @@ class ClosedLoopKernel:
             raise DimensionError(f"Theta_cmd and Theta_cmd_dot must have the same shape (N, 3); "
                                  f"found {Tc.shape} and {Tcd.shape}")
         N = Tc.shape[0]
+        err = None if x_err is None else _check_x_err(x_err, N)
         rec = new_records(N) if out is None else out
         if rec.ndim != 2 or rec.shape[0] < N or rec.shape[1] != N_RECORD or rec.dtype != np.float64 \
                 or not rec.flags.c_contiguous:
@@ -1505,18 +1522,30 @@ class ClosedLoopKernel:
                                     self._fixed, self._fixed_val, self._alloc_delta, self._alloc_ws,
                                     MAX_ITERATIONS, self.h_min, rec, self.k_cmd,
                                     _NO_ACT if self._act_q is None else self._act_q,
-                                    self._act_state, self._rate, self._prev_cmd)
+                                    self._act_state, self._rate, self._prev_cmd,
+                                    _NO_ERR if err is None else err)
         else:
             status, n, rec, self._warm = run_samples_reference(
                 self.plant, self.controller, self.x, self.k, Tc, Tcd, self.lower, self.upper, self.W_delta,
                 self.W_m, self.failed, self.stuck, self._warm, self.h_min, rec, self.k_cmd,
                 act_q=self._act_q, act_state=self._act_state, rate=self._rate,
-                prev_cmd=self._prev_cmd)
+                prev_cmd=self._prev_cmd, x_err=err)
         self.k += int(n)
         return IntervalResult(int(status), int(n), rec)
 
 
 _NO_ACT = np.zeros(0)   # act_q of ideal surfaces
+_NO_ERR = np.zeros((0, N_STATE))    # x_err of ideal navigation
+
+
+def _check_x_err(x_err, N):
+    e = np.ascontiguousarray(x_err, dtype=float)
+    if e.shape != (N, N_STATE):
+        raise DimensionError(f"x_err must have shape ({N}, {N_STATE}) (one navigation error per "
+                             f"sample); found {e.shape}")
+    if not np.all(np.isfinite(e)):
+        raise NonFiniteError("x_err must be finite")
+    return e
 
 
 def _alloc_arrays(nominal, lower, upper, W_delta, W_m, failed, stuck):

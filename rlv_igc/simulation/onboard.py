@@ -170,8 +170,8 @@ class Onboard:
         if taem is not None:
             self.taem = np.asarray(taem, dtype=float)
         if self.protection is None and not (self.terminal is not None and terminal_phase):
-            k0 = kernel.k
-            res = kernel.run(Tc, Tcd, out=out)         # neither law acts: the plan's commands
+            k0 = kernel.k                              # neither law acts: the plan's commands
+            res = kernel.run(Tc, Tcd, out=out, x_err=self._x_err(Tc.shape[0]))
             self._sense(out, 0, res.n_done, k0)
             return res
         n = t.size
@@ -207,7 +207,7 @@ class Onboard:
                 rates = np.where((j <= P)[:, None], step / self.dt, 0.0)
                 if np.any(cuts > 0.0) or np.any(rates != 0.0):
                     A, Ad = cut_commands(A, Ad, cuts, rates, self.vehicle.alpha_min)
-            res = kernel.run(A, Ad, out=out[done:])
+            res = kernel.run(A, Ad, out=out[done:], x_err=self._x_err(m))
             self._sense(out, done, res.n_done, k)
             done += res.n_done
             if not res.ok:
@@ -217,6 +217,10 @@ class Onboard:
 
     _n_sensed = None
     _ramp = None
+
+    def _x_err(self, n):
+        """The navigation error the 5 ms loop sees over the next ``n`` samples (None: ideal)."""
+        return None if self.sensing is None else self.sensing.x_error(n)
 
     def _x_nav(self, kernel):
         """The navigated state (12,) now: the sensing's, else the kernel's (ideal navigation)."""

@@ -96,6 +96,15 @@ class Sensing:
         self.estimates[k0:k0 + x.shape[0]] = self.estimator.update(x_nav, f_meas)
         self.sensed[k0:k0 + x.shape[0]] = self.estimator.last_sensed
 
+    def x_error(self, n):
+        """The navigation error of the next ``n`` samples, (n, 12), or None (navigation ideal).
+
+        The 5 ms loop adds it to the truth before its attitude controller and allocator see
+        the state (:meth:`rlv_igc.simulation.fastloop.ClosedLoopKernel.run`); :meth:`sense`
+        then navigates the same samples with the same rows.
+        """
+        return self.nav.ahead(n)
+
     def navigated_now(self, x_true):
         """The navigated state (12,) the guidance sees at the current sample."""
         return self.nav.current(x_true)
