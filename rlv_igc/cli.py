@@ -990,7 +990,8 @@ def _estimator_argument(p):
                         "multipliers K_L, K_D (rlv_igc.navigation); off: the nominal model (an ablation; the "
                         "estimates are still recorded)")
     p.add_argument("--navigation-error", choices=("on", "off"), default="off",
-                   help="on: the guidance and the estimator see the navigated state, the truth plus a seeded "
+                   help="on: the flight software (guidance, estimator, limiter, terminal feedback, the 5 ms "
+                        "attitude controller and allocator) sees the navigated state, the truth plus a seeded "
                         "navigation error (rlv_igc.navigation.Navigator); off (default): the truth state")
     p.add_argument("--terminal", choices=("feedback", "hold"), default="feedback",
                    help="feedback (default): the terminal predictor-corrector about the last plan down to the "

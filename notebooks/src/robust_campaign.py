@@ -20,10 +20,9 @@
 # 4. **terminal feedback** down to the $h_f$ crossing instead of the
 #    open-loop last 5 s (`rlv_igc.guidance.terminal`).
 #
-# Three ablation stores fly the first 25 draws with the estimates, the
-# limiter or the terminal feedback switched off; what the density allowance
-# buys was measured on single draws (errata G5), since no campaign without
-# it was flown in this session.
+# Four ablation stores fly the first 50 draws with one part switched off:
+# the estimates, the density allowance, the limiter or the terminal
+# feedback.
 # Every store here pairs run by run with `case1-online` (same seed, same
 # indices, same draws; the truth is dispersed, the flight software is not).
 # The chapter reads only the committed stores and flies two corner flights.
@@ -154,12 +153,12 @@ show(tab, "pair")
 # %% [markdown]
 # ## 4. What each part buys
 #
-# The ablations fly the first 25 draws with one part off (issue 18 asks for
-# 50: rerunning their commands with `--runs 50` completes them). The rows below
-# give, for each, the outcome and the worst path maximum; the paired table
-# above says whether the difference is more than chance. A part whose
-# removal costs nothing on these 25 draws may still matter on draws that
-# are rarer than 1 in 25.
+# The ablations fly the first 50 draws with one part off. The rows below
+# give, for each, the outcome, the worst path maxima and the worst errors
+# at the $h_f$ crossing of the runs inside (35); the paired table above
+# says whether the difference is more than chance. A part whose removal
+# costs nothing on these 50 draws may still matter on draws that are rarer
+# than 1 in 50.
 
 # %%
 N_ABL = min(len(STORES[n][0]) for n in robust.ABLATIONS)
@@ -184,6 +183,34 @@ names = {"k": "inside (35)", "n": "runs", "path_violations": "path stops",
 show([{names.get(k, k): v for k, v in row.items()} for row in abl], "scheme")
 
 # %% [markdown]
+# Each part buys something on these draws:
+#
+# * **the estimates**: without them the re-plans use the nominal model, and
+#   most flights fail (the paper's scheme under dispersions, as in the
+#   campaign chapter);
+# * **the density allowance**: without it ($u = 0$) the flights whose
+#   smaller coefficient multiplier is drawn low stop on the heat rate. The
+#   re-plan reads the density as $\min(K_L, K_D)$, which under-reads the
+#   truth's by $1/\min(k_{C_L}, k_{C_D})$ (errata G5); the table below lists
+#   the runs that stop, with that factor;
+# * **the limiter**: without it, a few flights stop on the load factor
+#   (1.02 × its limit): the plan rides the limit and the truth's density
+#   waves and the stale plan between re-solves push it over;
+# * **the terminal feedback**: without it every flight still meets (35)
+#   on these draws, but its errors at the $h_f$ crossing grow several-fold.
+
+# %%
+no_u = STORES["case1-robust-density0"][0]
+under_min = dict(zip([r["index"] for r in no_u], st.density_masking(no_u, reading="min")))
+d0 = {r["index"]: r for r in no_u}
+show([{"run": f["index"], "class": st.failure_class(f),
+       "CL x": f"{d0[f['index']]['draw.CL_scale']:.3f}",
+       "CD x": f"{d0[f['index']]['draw.CD_scale']:.3f}",
+       "density bias": f"{d0[f['index']]['draw.density_bias']:+.3f}",
+       "density under-read 1/min": f"{under_min[f['index']]:.3f}"}
+      for f in st.classify_failures(no_u)], "run")
+
+# %% [markdown]
 # ## 5. Path maxima
 #
 # {numref}`fig-robust-path` shows every run's largest heat rate, dynamic
@@ -206,7 +233,7 @@ plt.close(fig["figure"])
 #
 # Path maxima over their limits, one count per run, for the default scheme
 # (200 runs), the scheme before issue 18 (200 runs, `case1-online`) and the
-# ablation without the sensed-load limiter (25 runs). Solid line: the
+# ablation without the sensed-load limiter (50 runs). Solid line: the
 # limit; dashed: 1.01 times it. Runs that stopped on a path limit sit at
 # 1.02. Not in the paper, which flies no dispersion.
 # ```
@@ -311,13 +338,15 @@ plt.close(rt["figure"])
 #   fraction of a percent (Section 7), but estimation alone does not hold
 #   the path limits: the dynamic pressure and the heat rate are
 #   density-driven, and the density is not observable from the sensed
-#   accelerations when both coefficients are low (errata G5). The allowance
-#   closes that case at a cost: every flight plans q̄ 10 % and the heat rate
-#   5 % further from their limits.
+#   accelerations (errata G5). The allowance closes that case (Section 4:
+#   without it, one flight in four of the first 50 stops on the heat rate)
+#   at a cost: every flight plans q̄ 10 % and the heat rate 5 % further from
+#   their limits.
 # * The sensed-load limiter and the terminal feedback act on what the
 #   re-plans cannot: the stale plan between re-solves, the density waves,
 #   and the last seconds before $h_f$.
-# * Not yet: the attitude controller inside the compiled 5 ms loop still
-#   reads the truth attitude and rates (the navigated state reaches the
-#   guidance, the estimator, the limiter and the terminal feedback); the
-#   re-solves have no wall-time budget on the fixed clock.
+# * The flight software sees the navigated state throughout, down to the
+#   attitude controller and the allocator of the 5 ms loop. The stores
+#   above fly with the navigation error off (the default); `campaign
+#   --navigation-error on` flies it.
+# * Not yet: the re-solves have no wall-time budget on the fixed clock.

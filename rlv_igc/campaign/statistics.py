@@ -463,29 +463,51 @@ def mcnemar_exact(only_a, only_b):
     return min(1.0, 2.0 * tail)
 
 
-def density_masking(rows):
-    """How far the on-board density reading ``max(K_L, K_D)`` falls below each run's true density.
+def density_masking(rows, reading="max"):
+    """How far an on-board density reading falls below each run's true density.
 
     The flight software senses ``K_L = k_CL k_rho`` and ``K_D = k_CD k_rho``
-    (``book/errata.md`` G5) and plans ``qbar`` and the heat rate with
-    ``k_rho_hat = max(K_L, K_D)``. Its uniform-bias part under-reads the
-    truth's density by the factor ``k_rho / k_rho_hat = 1 / max(k_CL,
-    k_CD)`` (the density waves aside), which exceeds 1 only when both
-    coefficients are drawn below nominal: no sensor on board separates
-    that density from the coefficients at hypersonic speed.
+    (``book/errata.md`` G5) and plans ``qbar`` and the heat rate with a
+    density read from them. Its uniform-bias part under-reads the truth's
+    density by the factor ``k_rho / k_rho_hat`` (the density waves aside):
+
+    * ``reading="max"``, ``k_rho_hat = max(K_L, K_D)`` (reading (c) of G5):
+      ``1 / max(k_CL, k_CD)``, above 1 only when both coefficients are
+      drawn below nominal;
+    * ``reading="min"``, ``k_rho_hat = min(K_L, K_D)`` (reading (d), the
+      package's): ``1 / min(k_CL, k_CD)``, above 1 when either is; the
+      density allowance ``u`` covers it up to ``1 / (1 - u)``.
+
+    No sensor on board separates that density from the coefficients at
+    hypersonic speed.
+
+    Parameters
+    ----------
+    rows : list of dict
+        Store rows with ``draw.CL_scale`` and ``draw.CD_scale``.
+    reading : {"max", "min"}, optional
 
     Returns
     -------
     ndarray
-        ``1 / max(CL_scale, CD_scale)`` per row (NaN for a row without draws).
+        The under-read factor per row (NaN for a row without draws).
 
     Examples
     --------
-    >>> density_masking([{"draw.CL_scale": 0.95, "draw.CD_scale": 0.9}, {}]).round(4).tolist()
+    >>> rows = [{"draw.CL_scale": 0.95, "draw.CD_scale": 0.9}, {}]
+    >>> density_masking(rows).round(4).tolist()
     [1.0526, nan]
+    >>> density_masking(rows, reading="min").round(4).tolist()
+    [1.1111, nan]
+    >>> density_masking(rows, reading="mean")
+    Traceback (most recent call last):
+    ...
+    ValueError: reading must be 'max' or 'min'; found 'mean'
     """
+    if reading not in ("max", "min"):
+        raise ValueError(f"reading must be 'max' or 'min'; found {reading!r}")
     cl, cd = column(rows, "draw.CL_scale"), column(rows, "draw.CD_scale")
-    return 1.0 / np.maximum(cl, cd)
+    return 1.0 / (np.maximum(cl, cd) if reading == "max" else np.minimum(cl, cd))
 
 
 def path_ratios(rows):
