@@ -125,6 +125,34 @@ def test_statistics_of_the_chapter():
         st.mcnemar_exact(-1, 3)
 
 
+def test_each_ablation_costs_what_the_chapter_says(stores):
+    """The ablations on the first 50 draws, paired with the default scheme's runs."""
+    base = [r for r in stores["case1-robust"][0] if r["index"] < 50]
+    assert st.outcome_summary(base)["k"] == 50
+    for name in robust.ABLATIONS:                   # no ablation saves a run the default loses
+        assert st.paired_outcomes(base, stores[name][0])["only_b"] == 0, name
+    # the density allowance: u = 0 stops on the heat rate, where min(K_L, K_D) under-reads the
+    # truth's density by more than 4 % (errata G5)
+    no_u = stores["case1-robust-density0"][0]
+    p = st.paired_outcomes(base, no_u)
+    assert p["only_a"] >= 8 and st.mcnemar_exact(p["only_a"], p["only_b"]) < 0.01
+    fails = st.classify_failures(no_u)
+    assert all(f["stop_reason"] == "path_violation" and "heat_rate" in f["above_limit"]
+               for f in fails)
+    under = dict(zip([r["index"] for r in no_u], st.density_masking(no_u, reading="min")))
+    assert min(under[f["index"]] for f in fails) > 1.04
+    # the limiter: without it, stops on the load factor only
+    no_p = st.classify_failures(stores["case1-robust-no-protection"][0])
+    assert no_p and all(f["above_limit"] == ["load_factor"] for f in no_p)
+    # the terminal feedback: without it every run still meets (35), with larger crossing errors
+    hold = stores["case1-robust-hold"][0]
+    assert st.outcome_summary(hold)["k"] == 50
+    V_fb = st.terminal_errors(base, "at_h_f_crossing")["V_ftps"]
+    V_hold = st.terminal_errors(hold, "at_h_f_crossing")["V_ftps"]
+    assert np.nanmedian(V_hold) > 1.5 * np.nanmedian(V_fb)
+    assert np.nanmax(V_hold) > 3.0 * np.nanmax(V_fb)
+
+
 def test_the_figures_draw_the_statistics(stores):
     import matplotlib
 

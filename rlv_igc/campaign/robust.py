@@ -49,6 +49,8 @@ ROBUST_CAMPAIGNS = {
                                  ["--dispersion", "paper"], 50),
     "case2-robust": _entry("default scheme, Case 2 (retargeting), full dispersions",
                            ["--case", "2"], 100, case=2),
+    "case1-robust-nav": _entry("default scheme with the navigation error on",
+                               ["--navigation-error", "on"], 50, navigation_error=True),
 }
 
 #: The ablations of ``case1-robust``: ``{store: the part it switches off}``.
