@@ -131,6 +131,9 @@ def test_each_ablation_costs_what_the_chapter_says(stores):
     assert st.outcome_summary(base)["k"] == 50
     for name in robust.ABLATIONS:                   # no ablation saves a run the default loses
         assert st.paired_outcomes(base, stores[name][0])["only_b"] == 0, name
+    # the estimates: without them most flights miss (35) at h_f or end on failed re-solves
+    no_e = st.outcome_summary(stores["case1-robust-no-estimator"][0])
+    assert no_e["k"] <= 25 and no_e["missed"] + no_e["solver_failures"] == 50 - no_e["k"]
     # the density allowance: u = 0 stops on the heat rate, where min(K_L, K_D) under-reads the
     # truth's density by more than 4 % (errata G5)
     no_u = stores["case1-robust-density0"][0]

@@ -134,12 +134,11 @@ glue("paper_k", f"{paper['k']}/{paper['n']}", display=False)
 # %%
 pairs = []
 robust_rows = STORES["case1-robust"][0]
-for name in robust.ROBUST_CAMPAIGNS:
-    if name == "case1-robust" or name == "case2-robust" or name == "case1-paper-robust":
-        continue
-    label = f"default vs {robust.ABLATIONS[name]} off"
-    pairs.append((label, robust_rows, STORES[name][0]))
+for name, part in robust.ABLATIONS.items():
+    pairs.append((f"default vs {part} off", robust_rows, STORES[name][0]))
 pairs.insert(0, ("default vs before issue 18", robust_rows, BASE))
+pairs.append(("default vs default with navigation error", robust_rows,
+              STORES["case1-robust-nav"][0]))
 tab = []
 for label, a, b in pairs:
     st.paired_stop_reasons(a, b)                  # raises unless the draws are the same
@@ -186,8 +185,10 @@ show([{names.get(k, k): v for k, v in row.items()} for row in abl], "scheme")
 # Each part buys something on these draws:
 #
 # * **the estimates**: without them the re-plans use the nominal model, and
-#   most flights fail (the paper's scheme under dispersions, as in the
-#   campaign chapter);
+#   most flights fail, missing the flight-path angle at $h_f$ or ending on
+#   failed re-solves (the paper's scheme under dispersions, as in the
+#   campaign chapter); the limiter still keeps every path maximum within
+#   1 %;
 # * **the density allowance**: without it ($u = 0$) the flights whose
 #   smaller coefficient multiplier is drawn low stop on the heat rate. The
 #   re-plan reads the density as $\min(K_L, K_D)$, which under-reads the
@@ -209,6 +210,32 @@ show([{"run": f["index"], "class": st.failure_class(f),
        "density bias": f"{d0[f['index']]['draw.density_bias']:+.3f}",
        "density under-read 1/min": f"{under_min[f['index']]:.3f}"}
       for f in st.classify_failures(no_u)], "run")
+
+# %% [markdown]
+# ### With the navigation error on
+#
+# The stores above fly with the navigated state equal to the truth. The
+# store `case1-robust-nav` flies the first 50 draws again with the seeded
+# navigation error of `rlv_igc.navigation.Navigator` (*surrogate* sizes of
+# a GPS-aided navigation-grade INS: altitude 20 ft, speed 0.3 ft/s, flight
+# path and heading 0.01°, attitude 0.02°, rates 1e-4 rad/s, 100 s
+# correlation time), seen by all of the flight software, down to the 5 ms
+# attitude controller and the allocator. The truth's stop test (35) and
+# its path limits are judged on the truth state.
+
+# %%
+nav_rows = STORES["case1-robust-nav"][0]
+nav = []
+for label, runs in (("default, no navigation error", first50),
+                    ("default, navigation error on", nav_rows)):
+    s = st.outcome_summary(runs)
+    te = st.terminal_errors(runs, "at_h_f_crossing")
+    nav.append({"scheme": label, "inside (35)": f"{s['k']}/{s['n']}",
+                "worst path max / limit": f"{max(s['worst_path_ratio'].values()):.3f}",
+                "median V error at h_f (ft/s)": f"{np.nanmedian(te['V_ftps']):.3f}",
+                "worst V error at h_f (ft/s)": f"{np.nanmax(te['V_ftps']):.3f}",
+                "worst gamma error at h_f (deg)": f"{np.nanmax(te['gamma_deg']):.4f}"})
+show(nav, "scheme")
 
 # %% [markdown]
 # ## 5. Path maxima
