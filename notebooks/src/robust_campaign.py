@@ -187,8 +187,9 @@ show([{names.get(k, k): v for k, v in row.items()} for row in abl], "scheme")
 # * **the estimates**: without them the re-plans use the nominal model, and
 #   most flights fail, missing the flight-path angle at $h_f$ or ending on
 #   failed re-solves (the paper's scheme under dispersions, as in the
-#   campaign chapter); the limiter still keeps every path maximum within
-#   1 %;
+#   campaign chapter). No flight stops on a path limit, but with the
+#   stale nominal model the limiter lets the load factor of 4 runs past
+#   1.01 × its limit (at most 1.017 ×);
 # * **the density allowance**: without it ($u = 0$) the flights whose
 #   smaller coefficient multiplier is drawn low stop on the heat rate. The
 #   re-plan reads the density as $\min(K_L, K_D)$, which under-reads the
