@@ -239,6 +239,20 @@ for label, runs in (("default, no navigation error", first50),
 show(nav, "scheme")
 
 # %% [markdown]
+# With the navigation error on, 48 of the 50 flights meet (35) (Wilson
+# 95 %: 86.5–98.9 %, above the issue's 95 % only at its point estimate);
+# none stops on a path limit, one load-factor maximum reaches 1.011 × its
+# limit, and the median V error at the $h_f$ crossing grows tenfold. The
+# two misses, runs 8 and 20, end 5.6–8.3 ft/s and 0.17–0.26° from the TAEM
+# point at the crossing. In run 20 (flown again from the package: the same
+# stop and errors) the terminal feedback commands up to 4.2° of α in its
+# last 23 updates, with the navigation error at the end at −13.5 ft in
+# altitude, −0.05 ft/s in speed and 0.018° in γ. Why a navigation error
+# of that size costs so much at the crossing is not yet understood (open,
+# issue 18): the terminal law predicts the crossing from the navigated
+# state and has no model of its error.
+
+# %% [markdown]
 # ## 5. Path maxima
 #
 # {numref}`fig-robust-path` shows every run's largest heat rate, dynamic
@@ -374,7 +388,7 @@ plt.close(rt["figure"])
 #   re-plans cannot: the stale plan between re-solves, the density waves,
 #   and the last seconds before $h_f$.
 # * The flight software sees the navigated state throughout, down to the
-#   attitude controller and the allocator of the 5 ms loop. The stores
-#   above fly with the navigation error off (the default); `campaign
-#   --navigation-error on` flies it.
+#   attitude controller and the allocator of the 5 ms loop. With the
+#   seeded navigation error on, 48 of the first 50 draws meet (35)
+#   (Section 4); the two misses at $h_f$ are open.
 # * Not yet: the re-solves have no wall-time budget on the fixed clock.
