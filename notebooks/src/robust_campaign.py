@@ -203,7 +203,8 @@ show([{names.get(k, k): v for k, v in row.items()} for row in abl], "scheme")
 
 # %%
 no_u = STORES["case1-robust-density0"][0]
-under_min = dict(zip([r["index"] for r in no_u], st.density_masking(no_u, reading="min")))
+under_min = dict(zip([r["index"] for r in no_u],
+                     st.density_masking(no_u, reading="min")))
 d0 = {r["index"]: r for r in no_u}
 show([{"run": f["index"], "class": st.failure_class(f),
        "CL x": f"{d0[f['index']]['draw.CL_scale']:.3f}",
