@@ -72,7 +72,7 @@ COMMANDS = [
         "rlv_igc.cli:_simulate_arguments", "rlv_igc.cli:_simulate_run"),
     Command(
         "campaign",
-        "Monte Carlo campaign on Dask: dispersed truth, nominal guidance and control, Parquet store",
+        "Monte Carlo campaign on Dask: dispersed truth, the default flight software, Parquet store",
         "Fly N dispersed runs of Case 1 or 2 (aero, moments, effectiveness, density bias and profile, "
         "inertia +-30 %, disturbance amplitude, entry state; rlv_igc.campaign.Dispersion) on the 6-DOF "
         "closed loop, one Dask task per run, on an embedded LocalCluster of K worker processes or on an "

@@ -62,7 +62,7 @@ def test_the_figure_modules_are_documented():
 def test_a_constant_carries_the_comment_of_its_definition():
     # rlv_igc.paper.REPORTED has a #: comment in rlv_igc/paper.py
     doc = " ".join(api._attr_doc("rlv_igc.paper", "REPORTED"))
-    assert "Table 1" in doc and "1,818" in doc or "1818" in doc, doc
+    assert "Table 1" in doc and ("1,818" in doc or "1818" in doc), doc
 
 
 def test_the_resolver_imports_what_it_links_and_refuses_what_does_not_exist():

@@ -312,14 +312,15 @@ def _assert_rows_close(a, b, rtol):
         assert err <= rtol * scale, f"{name}: {err:.3e} > {rtol:g} * {scale:.3e}"
 
 
-def _lockstep(fast, ref, n, Tc, Tcd):
+def _lockstep(fast, ref, n, Tc, Tcd, x_err=None):
     """Run the reference sample by sample; before each, load its state into the kernel."""
     ref.reset(X0)
     fast_rows, ref_rows, x_fast, x_ref = [], [], [], []
     for k in range(n):
         fast.load(ref.x, ref.k, fl.controller_state(ref.controller), ref._warm)
-        rf = fast.run(Tc[k:k + 1], Tcd[k:k + 1])
-        rr = ref.run(Tc[k:k + 1], Tcd[k:k + 1])
+        e = None if x_err is None else x_err[k:k + 1]
+        rf = fast.run(Tc[k:k + 1], Tcd[k:k + 1], x_err=e)
+        rr = ref.run(Tc[k:k + 1], Tcd[k:k + 1], x_err=e)
         assert rf.status == rr.status == fl.STATUS_OK
         fast_rows.append(rf.raw[0])
         ref_rows.append(rr.raw[0])
@@ -560,14 +561,10 @@ def test_kernel_matches_reference_lockstep_with_a_navigation_error():
     fast, ref = _pair()
     n = 400
     Tc, Tcd = _command(n)
-    E = _nav_errors(n)
-    ref.reset(X0)
-    a, b = [], []
-    for k in range(n):
-        fast.load(ref.x, ref.k, fl.controller_state(ref.controller), ref._warm)
-        a.append(fast.run(Tc[k:k + 1], Tcd[k:k + 1], x_err=E[k:k + 1]).raw[0])
-        b.append(ref.run(Tc[k:k + 1], Tcd[k:k + 1], x_err=E[k:k + 1]).raw[0])
-    _assert_rows_close(np.array(a), np.array(b), LOCKSTEP_REL)
+    a, b, xa, xb = _lockstep(fast, ref, n, Tc, Tcd, x_err=_nav_errors(n))
+    _assert_rows_close(a, b, LOCKSTEP_REL)
+    inc_a, inc_b = xa - b[:, fl.RECORD_SLICES["x"]], xb - b[:, fl.RECORD_SLICES["x"]]
+    np.testing.assert_allclose(inc_a, inc_b, rtol=0, atol=LOCKSTEP_REL * np.abs(inc_b).max(axis=0).max())
 
 
 @needs_cc
@@ -599,8 +596,9 @@ def test_the_loop_regulates_the_navigated_attitude_not_the_truth():
         assert res.ok
         out[name] = fl.record_views(res.raw)["x"][:, 6]
     last = slice(-400, None)                      # the last 2 s
-    assert np.abs(out["truth"][last] - ALPHA0).max() < math.radians(0.02)
-    assert np.abs(out["biased"][last] - (ALPHA0 - math.radians(0.5))).max() < math.radians(0.02)
+    tol = math.radians(0.03)                      # the loop's tracking accuracy (tolerances.py)
+    assert np.abs(out["truth"][last] - ALPHA0).max() < tol
+    assert np.abs(out["biased"][last] - (ALPHA0 - math.radians(0.5))).max() < tol
 
 
 def test_navigation_error_input_is_checked_and_leaves_the_kernel_as_it_was():

@@ -109,9 +109,19 @@ def test_navigated_state_is_truth_when_off_and_gauss_markov_when_on():
     # lag-1 correlation exp(-dt/tau) (first-order Gauss-Markov)
     r1 = np.mean([np.corrcoef(e[:-1, i], e[1:, i])[0, 1] for i in range(12)])
     assert r1 == pytest.approx(math.exp(-DT / 0.5), abs=2e-3)
-    assert np.array_equal(on.current(np.zeros(12)), on.error)                # held, not advanced
+    # the current sample is the next to be flown: its error is the next one drawn, and asking
+    # for it does not advance the error
+    nxt = on.current(np.zeros(12))
+    assert np.array_equal(nxt, on.ahead(1)[0]) and np.array_equal(on.current(np.zeros(12)), nxt)
+    assert np.array_equal(on.navigated(np.zeros((1, 12)))[0], nxt)
     again = Navigator(NAVIGATION_ERROR.__class__(NAVIGATION_ERROR.sigma, tau=0.5), DT, SEED)
     assert np.array_equal(again.navigated(np.zeros((40000, 12))), e)          # seeded
+    # drawn ahead in other chunks, the same stream (to rounding: lfilter's state carries over)
+    chunked = Navigator(NAVIGATION_ERROR.__class__(NAVIGATION_ERROR.sigma, tau=0.5), DT, SEED)
+    parts = [chunked.ahead(n) if n % 2 else None for n in (7, 300, 1693)]
+    got = np.concatenate([chunked.navigated(np.zeros((n, 12))) for n in (7, 300, 1693)])
+    np.testing.assert_allclose(got, e[:2000], rtol=0, atol=1e-12 * sig.max())
+    assert np.array_equal(parts[0], got[:7])
 
 
 # ------------------------------------------------------------------ estimator
@@ -316,5 +326,8 @@ def test_the_attitude_loop_flies_the_navigated_attitude(vehicle):
     e = Navigator(NAVIGATION_ERROR, c.dt, c.seed).ahead(alpha[True].size)[:, 6]
     d = alpha[True] - alpha[False]
     late = slice(1000, None)                          # 5-10 s, after the first transient
-    assert np.mean(d[late]) == pytest.approx(-np.mean(e[late]), rel=0.05)
+    res = math.radians(1e-3)                          # the tracking resolution, 1/30 of 0.03 deg
+    assert abs(np.mean(e[late])) > 5 * res            # this seed's error is large enough to show
+    assert abs(np.mean(d[late]) + np.mean(e[late])) < res          # flown: 1.4e-5 deg
+    # sample by sample the SOSM loop lags the slowly varying error: flown 0.002 deg of 0.0105
     assert np.max(np.abs(d[late] + e[late])) < 0.4 * np.max(np.abs(e[late]))

@@ -279,7 +279,7 @@ def test_a_truth_jump_between_re_solves_stays_within_1_percent_with_protection(v
     bare = _flight(vehicle, t_final=150.0, truth_change=lift_jump, path_protection=False,
                    density_uncertainty=u, estimator=False)
     assert bare.stop_reason == "path_violation"
-    assert bare.meta["summary"]["path_max"]["load_factor"] > 1.01 * 2.5
+    assert bare.meta["summary"]["path_max"]["load_factor"] > 1.01 * vehicle.n_max
     prot = _flight(vehicle, t_final=150.0, truth_change=lift_jump, path_protection=True,
                    density_uncertainty=u, estimator=False)
     s = _within_limits(prot)
@@ -298,7 +298,8 @@ def test_the_default_scheme_senses_a_truth_jump_and_holds_the_limits(vehicle, li
     # estimator and the limiter sensed the old truth: the limiter never acted, n hit 2.55 g)
     h = _flight(vehicle, t_final=150.0, truth_change=lift_jump)
     s = _within_limits(h)
-    assert s["protection"]["first_active_t_s"] == pytest.approx(lift_jump[0], abs=0.15)
+    period = PathProtection().period                  # the limiter acts from the next period
+    assert lift_jump[0] < s["protection"]["first_active_t_s"] <= lift_jump[0] + period + 1e-9
     K_L = h.lift_scale_est[(h.t > 120.0) & (h.t < 150.0)]
     assert np.all(np.abs(K_L - 1.08) < 0.03 * 1.08), (K_L.min(), K_L.max())
     K_D = h.drag_scale_est[(h.t > 120.0) & (h.t < 150.0)]

@@ -88,20 +88,25 @@ def test_the_estimates_of_the_dispersed_flights_are_the_truths_multipliers(store
     its density factor at the final altitude (bias and waves), to the IMU's 100 ppm and noise."""
     from rlv_igc.campaign.dispersion import Dispersion
 
+    from rlv_igc.paper import TAEM_ORIGINAL
+
     rows = stores["case1-robust"][0]
     lam = Dispersion().density_wavelengths
-    errs = []
+    errs = {"lift": [], "drag": []}
     for r in rows:
         if not r["meets_taem_tolerance"]:
             continue
-        h = 80000.0                                   # the TAEM altitude h_f, within 30 ft
+        h = TAEM_ORIGINAL["h"]                        # the TAEM altitude h_f, within 30 ft
         rho = 1.0 + r["draw.density_bias"] + sum(
             r[f"draw.density_a{i}"] * np.sin(2 * np.pi * h / lam[i] + r[f"draw.density_phi{i}"])
             for i in range(3))
-        errs.append(abs(r["aero_scale_estimate.drag_scale"] / (r["draw.CD_scale"] * rho) - 1.0))
+        for part, coef in (("lift", "CL"), ("drag", "CD")):
+            errs[part].append(abs(r[f"aero_scale_estimate.{part}_scale"]
+                                  / (r[f"draw.{coef}_scale"] * rho) - 1.0))
     # 30 ft of altitude moves the 20 kft harmonic by 0.03 * 2 pi * 30 / 20000 = 3e-4; the
     # filter's lag (tau = 0.5 s) on the waves at the final sink rate is of order 1e-3
-    assert len(errs) > 100 and max(errs) < 5e-3, max(errs)
+    for part, e in errs.items():
+        assert len(e) > 100 and max(e) < 5e-3, (part, max(e))
 
 
 def test_statistics_of_the_chapter():
@@ -117,7 +122,13 @@ def test_statistics_of_the_chapter():
     assert (s["n"], s["k"], s["missed"], s["above_1pct"], s["fallbacks"]) == (2, 1, 1, 1, 2)
     assert s["worst_path_ratio"]["dynamic_pressure"] == pytest.approx(1.025)
     assert s["worst_resolve_s"] == 0.3
-    np.testing.assert_allclose(st.density_masking(rows), [1 / 0.95, np.nan])
+    np.testing.assert_allclose(st.density_masking(rows), [1 / 0.92, np.nan])       # min reading
+    np.testing.assert_allclose(st.density_masking(rows, reading="max"), [1 / 0.95, np.nan])
+    # a 1,000-run paired campaign: no overflow, and the exact tail agrees with McNemar's
+    # chi-square test with continuity correction, erfc(z / sqrt 2), z = (|b - c| - 1) / sqrt(b + c)
+    assert st.mcnemar_exact(600, 600) == 1.0
+    z = (abs(460 - 540) - 1) / math.sqrt(1000)
+    assert st.mcnemar_exact(460, 540) == pytest.approx(math.erfc(z / math.sqrt(2)), rel=0.02)
     # McNemar: 10 discordant pairs all one way; symmetric; bad counts refused
     assert st.mcnemar_exact(0, 10) == pytest.approx(2 / 1024)
     assert st.mcnemar_exact(7, 2) == st.mcnemar_exact(2, 7) == pytest.approx(2 * 46 / 512)
@@ -142,7 +153,7 @@ def test_each_ablation_costs_what_the_chapter_says(stores):
     fails = st.classify_failures(no_u)
     assert all(f["stop_reason"] == "path_violation" and "heat_rate" in f["above_limit"]
                for f in fails)
-    under = dict(zip([r["index"] for r in no_u], st.density_masking(no_u, reading="min")))
+    under = dict(zip([r["index"] for r in no_u], st.density_masking(no_u)))
     assert min(under[f["index"]] for f in fails) > 1.04
     # the limiter: without it, stops on the load factor only
     no_p = st.classify_failures(stores["case1-robust-no-protection"][0])
@@ -163,11 +174,19 @@ def test_the_figures_draw_the_statistics(stores):
     from rlv_igc.figures import robust as frob
 
     rows = stores["case1-robust"][0]
-    out = frob.path_ratio_figure({"default": rows})
-    for q, a in st.path_ratios(rows).items():
-        np.testing.assert_array_equal(out["ratios"]["default"][q], a)
+    before = st.load(st.committed_store(robust.BASELINE_STORE))[0]
+    out = frob.path_ratio_figure({"default": rows, "before": before})
+    for lab, runs in (("default", rows), ("before", before)):
+        for q, a in st.path_ratios(runs).items():
+            drawn = out["counts"][lab][q]
+            assert drawn.sum() == np.isfinite(a).sum(), (lab, q)       # one count per run
+            assert drawn[0] == np.sum(a[np.isfinite(a)] <= out["bins"][1]), (lab, q)
+    # case1-online has dynamic-pressure maxima below the axis: they sit in its first bin
+    assert out["counts"]["before"]["dynamic_pressure"][0] > 0
     rt = frob.resolve_time_figure(rows)
     np.testing.assert_array_equal(rt["worst"], st.column(rows, "resolve_budget.worst_resolve_s"))
+    with pytest.raises(ValueError, match="interval"):
+        frob.resolve_time_figure(rows, interval=0.0)
 
 
 @pytest.mark.slow
@@ -192,3 +211,11 @@ def test_the_corner_flights_meet_35_and_their_estimates_are_within_3_percent(nam
     assert eL < 3e-3 and eD < 3e-3, (eL, eD)                     # and far inside it
     for q, lim in s["path_limits"].items():
         assert s["path_max"][q] <= 1.01 * lim, (q, s["path_max"][q], lim)
+
+
+def test_the_density_allowance_is_the_campaigns_coefficient_half_width():
+    # DENSITY_UNCERTAINTY (a surrogate) is defined as the campaign's CL and CD half-width
+    from rlv_igc.campaign.dispersion import Dispersion
+    from rlv_igc.simulation import DENSITY_UNCERTAINTY
+
+    assert DENSITY_UNCERTAINTY == Dispersion().CL == Dispersion().CD

@@ -71,6 +71,23 @@ def test_every_column_of_the_committed_stores_has_a_meaning(name):
         store_column_kind("some_new_column")
 
 
+def test_the_flight_counts_replay_at_one_period_and_fail_beyond():
+    rows, _, _ = st.load(st.committed_store("case1-robust"))
+    stored = rows[0]
+    moved = dict(stored, **{"protection.updates": stored["protection.updates"] + 1,
+                            "aero_scale_estimate.sensed_samples_lift":
+                                stored["aero_scale_estimate.sensed_samples_lift"] - 1,
+                            "protection.active_updates": stored["protection.active_updates"] + 5,
+                            "protection.first_active_t_s": stored["protection.first_active_t_s"] + 0.1})
+    assert_row_replays(stored, moved)                 # one sample, one period: the same flight
+    for key, step in (("protection.updates", 2), ("aero_scale_estimate.sensed_samples_drag", 3),
+                      ("protection.active_updates", 0.1 * stored["protection.active_updates"]),
+                      ("protection.first_active_t_s", 0.2), ("feedback_count", 1)):
+        v = stored[key] + (int(step) if isinstance(stored[key], int) else step)
+        with pytest.raises(AssertionError, match=key.replace(".", r"\.")):
+            assert_row_replays(stored, dict(stored, **{key: v}))
+
+
 def test_a_row_replays_from_itself_at_rounding_and_fails_a_different_flight():
     rows, _, _ = st.load(st.committed_store("case3-hardover"))
     stored = rows[16]

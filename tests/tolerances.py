@@ -120,6 +120,15 @@ RESOLUTION = {
     # The largest cut of the sensed-load limiter or terminal correction of a flight (issue 18):
     # it follows the sensed load's rate, which carries the SOSM's chattering.
     "command_cut_deg": Resolution(0.01, 1e-3, "deg", "0.01 deg or 0.1 % of a cut of up to 30 deg"),
+    # The limiter acts on a 0.1 s grid (PathProtection.period): its first active period is
+    # either the same on another CPU or a whole period away.
+    "limiter_period_s": Resolution(0.1 + 1e-9, 0.0, "s", "one period of the limiter's 0.1 s grid"),
+    # Counts of a flight's 5 ms samples or of its 0.1 s limiter and terminal periods: the stop
+    # may move by one 5 ms sample ("time_s"), which moves such a count by one.
+    "period_count": Resolution(1.0, 0.0, "1", "one sample or period of a flight's length"),
+    # Periods in which the limiter acted: a threshold on the sensed load, which carries the
+    # SOSM's chattering (~1,700 of ~7,000 periods in a dispersed flight).
+    "active_period_count": Resolution(5.0, 0.02, "1", "2 % of the active periods, +-5"),
 }
 
 
@@ -129,6 +138,7 @@ _KIND_OF_COLUMN = (
     (r"^(terminal_error\..*|taem)\.h_ft$", "terminal_h_ft"),
     (r"^(terminal_error\..*|taem)\.V_ftps$", "terminal_V_ftps"),
     (r"^(terminal_error\..*|taem)\.gamma_deg$", "terminal_gamma_deg"),
+    (r"^protection\.first_active_t_s$", "limiter_period_s"),
     (r"(^|[._])t(ime)?_s$", "time_s"),
     (r"^max_tracking_error_deg\.", "tracking_error_deg"),
     (r"^max_command_jump_deg\.", "command_jump_deg"),
@@ -147,6 +157,29 @@ _KIND_OF_COLUMN = (
     (r"^(protection\.max_cut_(alpha|sigma)|terminal\.max_delta_alpha)_deg$", "command_cut_deg"),
     (r"^resolve_budget\.(budget|interval)_s$", EXACT),         # settings of the budget
 )
+
+
+#: Integer columns compared at a resolution (the others, seeds, indices, the re-solve and
+#: feedback counts, compare exactly): first match wins.
+_KIND_OF_COUNT = (
+    (r"^aero_scale_estimate\.sensed_samples_(lift|drag)$", "period_count"),
+    (r"^(protection|terminal)\.updates$", "period_count"),
+    (r"^protection\.active_updates$", "active_period_count"),
+)
+
+
+def store_count_kind(name):
+    """The kind of an integer store column compared at a resolution, or ``EXACT``.
+
+    Examples
+    --------
+    >>> store_count_kind("protection.active_updates"), store_count_kind("feedback_count")
+    ('active_period_count', 'exact')
+    """
+    for pattern, kind in _KIND_OF_COUNT:
+        if re.search(pattern, name):
+            return kind
+    return EXACT
 
 
 def store_column_kind(name):
@@ -232,7 +265,9 @@ _NUMBER = re.compile(r"[-+]?\d+\.\d+(?:e[-+]?\d+)?")
 def assert_row_replays(stored, again):
     """A campaign-store row flown again equals the stored one, each column at its resolution.
 
-    Seeds, draws, counts, the stop reason and the outcome compare exactly;
+    Seeds, draws, the re-solve and feedback counts, the stop reason and the
+    outcome compare exactly; the counts of samples and periods of a flight
+    at :func:`store_count_kind`'s resolution;
     every float at :func:`store_column_kind`'s resolution (a physically
     different flight moves the path maxima and the terminal state by far
     more); the message's text exactly and its numbers to 1e-3 relative (it
@@ -245,6 +280,10 @@ def assert_row_replays(stored, again):
         if isinstance(v, float):
             assert isinstance(w, float), f"{k}: {w!r}, stored {v!r}"
             assert_close(store_column_kind(k), w, v, k)
+        elif (isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+              and store_count_kind(k) != EXACT):
+            assert isinstance(w, (int, np.integer)), f"{k}: {w!r}, stored {v!r}"
+            assert_close(store_count_kind(k), float(w), float(v), k)
         elif isinstance(v, str) and k == "message":
             assert _NUMBER.sub("#", w) == _NUMBER.sub("#", v), k
             a, b = (np.array([float(x) for x in _NUMBER.findall(s)]) for s in (w, v))

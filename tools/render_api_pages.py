@@ -99,7 +99,7 @@ def _attr_doc(modname, name):
         except Exception:  # noqa: BLE001 - a module without source has no comments
             continue
         if ("", name) in docs:
-            return [line for line in docs[("", name)] if line.strip() or True]
+            return list(docs[("", name)])
     return []
 
 

@@ -203,8 +203,7 @@ show([{names.get(k, k): v for k, v in row.items()} for row in abl], "scheme")
 
 # %%
 no_u = STORES["case1-robust-density0"][0]
-under_min = dict(zip([r["index"] for r in no_u],
-                     st.density_masking(no_u, reading="min")))
+under_min = dict(zip([r["index"] for r in no_u], st.density_masking(no_u)))
 d0 = {r["index"]: r for r in no_u}
 show([{"run": f["index"], "class": st.failure_class(f),
        "CL x": f"{d0[f['index']]['draw.CL_scale']:.3f}",
@@ -285,10 +284,10 @@ plt.close(fig["figure"])
 #
 # Every run of the default scheme that did not meet (35), with its stop
 # reason, what it exceeded, and the draws that matter for it. The column
-# "density under-read" is $1/\max(k_{C_L}, k_{C_D})$: the factor by which
-# the density reading $\max(K_L, K_D)$ of the sensed multipliers would
-# under-read the truth's density (errata G5), the case the density
-# allowance covers.
+# "density under-read" is $1/\min(k_{C_L}, k_{C_D})$: the factor by which
+# the re-plan's density reading $\min(K_L, K_D)$ of the sensed multipliers
+# under-reads the truth's density (errata G5), which the density allowance
+# covers up to $1/(1-u)$.
 
 # %%
 fails = st.classify_failures(robust_rows)

@@ -1,14 +1,17 @@
 """The committed campaigns of the robust-guidance chapter (issue 18): what each one flies.
 
-Beyond the paper. Every store here flies the draws of the committed
-``case1-online`` campaign (seed 20261213, the same indices), so each run
-is paired with the run of the same index in every other store; the
-stores differ in the guidance only. ``case1-robust`` is the package's
+Beyond the paper. Every Case 1 store with full dispersions flies the draws
+of the committed ``case1-online`` campaign (seed 20261213, the same
+indices), so each of its runs is paired with the run of the same index in
+the others; these stores differ in the flight software only.
+``case1-paper-robust`` draws the paper's uncertainty classes and
+``case2-robust`` flies Case 2, each with the same seed. ``case1-robust`` is the package's
 default scheme (on-board estimates of ``K_L, K_D`` in the re-plans, the
 density-driven limits planned against the highest density the sensing
 allows, the sensed-load limiter between re-solves, the terminal feedback
-down to the ``h_f`` crossing); each ablation switches one part off, on the
-first 50 draws.
+down to the ``h_f`` crossing); each ablation (:data:`ABLATIONS`) switches one
+part off, on the first 50 draws, and ``case1-robust-nav`` switches the
+navigation error on.
 
 :data:`ROBUST_CAMPAIGNS` is the one list: ``notebooks/robust_campaign.ipynb``
 shows it, ``tests/test_robust_campaign.py`` checks each store against its
@@ -16,16 +19,19 @@ settings, and the flags are the command lines that fly them again
 (``python -m rlv_igc campaign --out DIR/NAME --workers 2 FLAGS``).
 """
 
-from rlv_igc.simulation.case import DENSITY_UNCERTAINTY
+from rlv_igc.campaign.dispersion import Dispersion
+from rlv_igc.campaign.runner import CampaignSpec
 
 __all__ = ["ROBUST_CAMPAIGNS", "BASELINE_STORE", "ABLATIONS", "command_line"]
 
 #: The store every robust campaign is paired with: the scheme before issue 18.
 BASELINE_STORE = "case1-online"
 
-#: The default scheme's settings (what ``python -m rlv_igc campaign`` flies).
-_DEFAULT = {"case": 1, "estimator": True, "terminal": "feedback", "path_protection": True,
-            "density_uncertainty": DENSITY_UNCERTAINTY}
+#: The default scheme's settings (what ``python -m rlv_igc campaign`` flies): those of
+#: :class:`~rlv_igc.campaign.CampaignSpec` itself.
+_DEFAULT = {k: getattr(CampaignSpec(1), k) for k in
+            ("case", "estimator", "terminal", "path_protection", "density_uncertainty",
+             "navigation_error")}
 
 
 def _entry(label, flags, runs, **changes):
@@ -46,7 +52,7 @@ ROBUST_CAMPAIGNS = {
     "case1-robust-density0": _entry("without the density allowance (u = 0)",
                                     ["--density-uncertainty", "0"], 50, density_uncertainty=0.0),
     "case1-paper-robust": _entry("default scheme, the paper's uncertainty classes only",
-                                 ["--dispersion", "paper"], 50),
+                                 ["--dispersion", "paper"], 50, dispersion=Dispersion.paper()),
     "case2-robust": _entry("default scheme, Case 2 (retargeting), full dispersions",
                            ["--case", "2"], 100, case=2),
     "case1-robust-nav": _entry("default scheme with the navigation error on",

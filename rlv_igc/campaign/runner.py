@@ -162,8 +162,6 @@ class CampaignSpec:
     density_uncertainty: float = DENSITY_UNCERTAINTY
 
     def __post_init__(self):
-        from rlv_igc.errors import check_real
-
         object.__setattr__(self, "density_uncertainty", check_real(
             "density_uncertainty", self.density_uncertainty, low=0.0, high=1.0, high_open=True))
         if not (isinstance(self.terminal, str) and self.terminal in TERMINAL_MODES):

@@ -452,18 +452,21 @@ def mcnemar_exact(only_a, only_b):
     0.001953
     >>> mcnemar_exact(3, 3)
     1.0
+    >>> mcnemar_exact(600, 600)      # large campaigns: no overflow
+    1.0
     """
     for name, v in (("only_a", only_a), ("only_b", only_b)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
             raise ValueError(f"{name} must be a count >= 0; found {v!r}")
+    from scipy.stats import binomtest
+
     n, k = int(only_a) + int(only_b), min(int(only_a), int(only_b))
     if n == 0:
         return 1.0
-    tail = sum(math.comb(n, j) for j in range(k + 1)) / 2.0 ** n
-    return min(1.0, 2.0 * tail)
+    return float(binomtest(k, n, 0.5).pvalue)          # two-sided, p = 1/2
 
 
-def density_masking(rows, reading="max"):
+def density_masking(rows, reading="min"):
     """How far an on-board density reading falls below each run's true density.
 
     The flight software senses ``K_L = k_CL k_rho`` and ``K_D = k_CD k_rho``
@@ -471,12 +474,13 @@ def density_masking(rows, reading="max"):
     density read from them. Its uniform-bias part under-reads the truth's
     density by the factor ``k_rho / k_rho_hat`` (the density waves aside):
 
-    * ``reading="max"``, ``k_rho_hat = max(K_L, K_D)`` (reading (c) of G5):
-      ``1 / max(k_CL, k_CD)``, above 1 only when both coefficients are
-      drawn below nominal;
-    * ``reading="min"``, ``k_rho_hat = min(K_L, K_D)`` (reading (d), the
-      package's): ``1 / min(k_CL, k_CD)``, above 1 when either is; the
-      density allowance ``u`` covers it up to ``1 / (1 - u)``.
+    * ``reading="min"`` (default), ``k_rho_hat = min(K_L, K_D)`` (reading
+      (d), the package's): ``1 / min(k_CL, k_CD)``, above 1 when either
+      coefficient is drawn below nominal; the density allowance ``u``
+      covers it up to ``1 / (1 - u)``;
+    * ``reading="max"``, ``k_rho_hat = max(K_L, K_D)`` (reading (c) of G5,
+      before issue 18's allowance): ``1 / max(k_CL, k_CD)``, above 1 only
+      when both are.
 
     No sensor on board separates that density from the coefficients at
     hypersonic speed.
@@ -496,9 +500,9 @@ def density_masking(rows, reading="max"):
     --------
     >>> rows = [{"draw.CL_scale": 0.95, "draw.CD_scale": 0.9}, {}]
     >>> density_masking(rows).round(4).tolist()
-    [1.0526, nan]
-    >>> density_masking(rows, reading="min").round(4).tolist()
     [1.1111, nan]
+    >>> density_masking(rows, reading="max").round(4).tolist()
+    [1.0526, nan]
     >>> density_masking(rows, reading="mean")
     Traceback (most recent call last):
     ...

@@ -9,6 +9,7 @@ draws and, under ``"figure"``, the matplotlib figure.
 import numpy as np
 
 from rlv_igc.campaign import statistics as st
+from rlv_igc.errors import check_real
 
 __all__ = ["estimator_trace_figure", "path_ratio_figure", "resolve_time_figure", "DPI"]
 
@@ -71,24 +72,28 @@ def path_ratio_figure(campaigns):
     Returns
     -------
     dict
-        ``ratios`` (``{label: {quantity: array}}``, :func:`~rlv_igc.campaign.statistics.path_ratios`)
-        and ``figure``.
+        ``ratios`` (``{label: {quantity: array}}``, :func:`~rlv_igc.campaign.statistics.path_ratios`),
+        ``counts`` (``{label: {quantity: array}}``, the runs drawn per bin),
+        ``bins`` and ``figure``. Every finite ratio is counted: those outside
+        the axis [0.85, 1.03] in its end bins.
     """
     plt = _plt()
     fig, axs = plt.subplots(1, 3, figsize=(10, 2.8), dpi=DPI, sharey=True)
+    bins = np.linspace(0.85, 1.03, 37)
+    counts = {lab: {} for lab in campaigns}
     ratios = {lab: st.path_ratios(rows) for lab, rows in campaigns.items()}
     for ax, (q, name) in zip(axs, _QUANTITIES):
         for i, (lab, r) in enumerate(ratios.items()):
-            a = r[q][np.isfinite(r[q])]
-            ax.hist(a, bins=np.linspace(0.85, 1.03, 37), histtype="step", lw=1.2, color=f"C{i}",
-                    label=lab)
+            a = np.clip(r[q][np.isfinite(r[q])], bins[0], bins[-1])    # one count per run
+            counts[lab][q] = ax.hist(a, bins=bins, histtype="step", lw=1.2, color=f"C{i}",
+                                     label=lab)[0]
         ax.axvline(1.0, color="k", lw=0.8)
         ax.axvline(1.01, color="k", lw=0.8, ls="--")
         ax.set_xlabel(f"{name}: maximum / limit")
     axs[0].set_ylabel("runs")
     axs[0].legend(fontsize=7)
     fig.tight_layout()
-    return {"ratios": ratios, "figure": fig}
+    return {"ratios": ratios, "counts": counts, "bins": bins, "figure": fig}
 
 
 def resolve_time_figure(rows, interval=1.0):
@@ -99,20 +104,24 @@ def resolve_time_figure(rows, interval=1.0):
     rows : list of dict
         One campaign's rows.
     interval : float, optional
-        The update interval (the budget a re-solve must fit), s.
+        The update interval (the budget a re-solve must fit), s (> 0).
 
     Returns
     -------
     dict
-        ``median`` and ``worst`` (arrays, s), ``interval``, ``figure``.
+        ``median`` and ``worst`` (arrays, s), ``interval``, ``figure``. Every
+        finite time is counted: those outside the axis [1 ms, 10 s] in its
+        end bins.
     """
+    interval = check_real("interval", interval, low=0.0, low_open=True)
     plt = _plt()
     med = st.column(rows, "solve_time_s.median")
     worst = st.column(rows, "resolve_budget.worst_resolve_s")
     fig, ax = plt.subplots(figsize=(6, 2.8), dpi=DPI)
     bins = np.logspace(-3, 1, 41)
-    ax.hist(med[np.isfinite(med)], bins=bins, histtype="step", lw=1.2, label="median per run")
-    ax.hist(worst[np.isfinite(worst)], bins=bins, histtype="step", lw=1.2, label="worst per run")
+    for a, lab in ((med, "median per run"), (worst, "worst per run")):
+        ax.hist(np.clip(a[np.isfinite(a)], bins[0], bins[-1]), bins=bins, histtype="step", lw=1.2,
+                label=lab)
     ax.axvline(interval, color="k", ls="--", lw=0.8, label=f"update interval {interval:g} s")
     ax.set_xscale("log")
     ax.set_xlabel("re-solve wall time (s)")

@@ -18,8 +18,10 @@ The optimal control problem of Sect. 3.1, built from a
   D_sensed / D_model`` (issue 18, not in the paper; 1 for the nominal
   vehicle) are parameters too: the dynamics fly ``K_L L`` and ``K_D D``,
   the load factor is that of those forces, and the dynamic pressure and
-  heat rate use the density factor :func:`density_factor` (the
-  conservative reading of ``K_D``, ``book/errata.md`` G5);
+  heat rate use the density factor :func:`density_factor` (``min(K_L,
+  K_D)``, conservative together with the lowered q̄ and heat-rate limits
+  of :func:`rlv_igc.simulation.closed_loop.guidance_vehicle`,
+  ``book/errata.md`` G5);
 * cost: see :data:`COSTS`. The paper says only "minimizing final latitude"
   (Sect. 2). The default ``"min_final_latitude"`` minimises exactly that,
   ``J = lat(t_f)``, the paper's theta of eqs. (2)-(6) (its nomenclature

@@ -43,6 +43,14 @@ the nominal vehicle -- and forms:
   (the caller ramps them linearly over each period,
   :class:`rlv_igc.simulation.onboard.Onboard`).
 
+The load factor is sensed; the dynamic pressure and the heat rate are not,
+and their readings here share the ambiguity of ``book/errata.md`` G5: a
+density excess hidden behind low coefficients (``k < 1``) is not seen. The
+re-plans cover that case with their density allowance
+(``Case.density_uncertainty``), not the limiter: without the allowance, 12
+of the first 50 dispersed draws stop on the heat rate with the limiter on
+(the ``case1-robust-density0`` ablation, ``notebooks/robust_campaign.ipynb``).
+
 The commands flown are ``alpha* - cut_alpha`` (not below ``alpha_min``) and
 ``sign(sigma*) max(|sigma*| - cut_sigma, 0)`` (:func:`apply_cuts`). The gains
 and rates are *surrogates* (the paper has no path protection); the tests

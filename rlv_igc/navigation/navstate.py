@@ -101,20 +101,27 @@ class Navigator:
         self._ahead = np.zeros((0, 12))     # errors of the next samples, drawn, not yet consumed
 
     def current(self, x_true):
-        """The navigated state at the current sample (the error is not advanced), shape (12,)."""
+        """The navigated state at the current sample, shape (12,) (the error is not advanced).
+
+        The current sample is the next one to be flown: its error is the first row of
+        :meth:`ahead`, the one the 5 ms loop sees at that sample too.
+        """
         x = np.array(x_true, dtype=float)
         if x.shape != (12,):
             raise DimensionError(f"x_true must have shape (12,); found {x.shape}")
-        return x + self.error if self.enabled else x
+        return x + self.ahead(1)[0] if self.enabled else x
 
-    def _draw(self, n):
-        """Extend the drawn-ahead errors by ``n`` samples."""
+    def _ensure(self, n):
+        """Draw errors ahead until ``n`` samples are drawn and not yet consumed."""
+        m = n - self._ahead.shape[0]
+        if m <= 0:
+            return
         phi = self._phi
         last = self._ahead[-1] if self._ahead.shape[0] else self.error
-        w = math.sqrt(1.0 - phi * phi) * self._sigma * self._rng.standard_normal((n, 12))
+        w = math.sqrt(1.0 - phi * phi) * self._sigma * self._rng.standard_normal((m, 12))
         # e_k = phi e_(k-1) + w_k, the first row continuing from the last error drawn
         e, _ = lfilter([1.0], [1.0, -phi], w, axis=0, zi=(phi * last)[None, :])
-        self._ahead = np.concatenate([self._ahead, e]) if self._ahead.shape[0] else e
+        self._ahead = np.concatenate([self._ahead, e])
 
     def ahead(self, n):
         """The errors of the next ``n`` samples, shape (n, 12), without advancing (None when disabled).
@@ -135,8 +142,7 @@ class Navigator:
         n = int(n)
         if n < 0:
             raise DomainError(f"n must be >= 0 samples; found {n}")
-        if self._ahead.shape[0] < n:
-            self._draw(n - self._ahead.shape[0])
+        self._ensure(n)
         return self._ahead[:n].copy()
 
     def navigated(self, x_true):
@@ -158,8 +164,7 @@ class Navigator:
         n = x.shape[0]
         if not self.enabled or n == 0:
             return x
-        if self._ahead.shape[0] < n:
-            self._draw(n - self._ahead.shape[0])
+        self._ensure(n)
         e, self._ahead = self._ahead[:n], self._ahead[n:]
         self.error = e[-1].copy()
         return x + e

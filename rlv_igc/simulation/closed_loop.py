@@ -253,8 +253,12 @@ def _crossing(t, x, hf):
     return t[k - 1] + w * (t[k] - t[k - 1]), x[k - 1] + w * (x[k] - x[k - 1])
 
 
-def _onboard(case, vehicle, taem, sensing=None):
-    """The path protection and terminal feedback of a case (None when it asks for neither)."""
+def _onboard(case, vehicle, taem, sensing):
+    """The path protection and terminal feedback of a case (None when it asks for neither).
+
+    ``sensing`` (the flight's :class:`~rlv_igc.simulation.sensing.Sensing`) is required: the
+    laws read its navigated state and sensed load, never the kernel's truth.
+    """
     from rlv_igc.guidance.protection import PathProtection, path_limits
     from rlv_igc.guidance.terminal import TerminalFeedback
     from rlv_igc.simulation.onboard import Onboard

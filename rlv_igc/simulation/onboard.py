@@ -165,7 +165,7 @@ class Onboard:
         IntervalResult
             As :meth:`ClosedLoopKernel.run` for the whole interval.
         """
-        from rlv_igc.simulation.fastloop import RECORD_SLICES, IntervalResult, STATUS_OK
+        from rlv_igc.simulation.fastloop import IntervalResult, STATUS_OK
 
         if taem is not None:
             self.taem = np.asarray(taem, dtype=float)

@@ -196,9 +196,9 @@ def flight_case(case=1, *, inertia_error=0.3, preset=FLIGHT_PRESET, clock="fixed
 #: Named flights: the book's Sect. 4 figures and Table 1, the tests and ``reproduce``.
 NAMED_FLIGHTS = {
     # Sect. 4: the estimator and the terminal feedback on; the paper's path limits (no density
-    # uncertainty allowance) and no sensed-load limiter (the nominal truth never comes within 1 %
-    # of a limit: with the limiter, Case 1 at +30 % moves by 4e-4 rad in sigma*, 0.08 ft and
-    # 0.006 ft/s; book/robust_guidance.md)
+    # uncertainty allowance) and no sensed-load limiter (the nominal truth comes within 1 % of a
+    # limit in 9 of 7,255 limiter periods only: with the limiter, Case 1 at +30 % moves by
+    # 0.20 deg in sigma*, 0.57 ft and 0.037 ft/s at the stop; book/robust_guidance_diagnosis.md)
     "case1/+0.3": dict(case=1, inertia_error=0.3, path_protection=False, density_uncertainty=0.0),
     "case1/-0.3": dict(case=1, inertia_error=-0.3, path_protection=False, density_uncertainty=0.0),
     "case2/+0.3": dict(case=2, inertia_error=0.3, path_protection=False, density_uncertainty=0.0),

@@ -4,7 +4,9 @@
 where the truth vehicle meets the flight software, and it meets it as
 arrays only:
 
-* **truth side** (here): after every interval of the 5 ms loop, the true
+* **truth side** (here): after every stretch of the 5 ms loop (a guidance
+  interval, or one 0.1 s period when the limiter or the terminal feedback
+  reads the sensed load), the true
   aerodynamic specific force in body axes at each recorded truth sample
   (:func:`rlv_igc.dynamics.specific_force.aerodynamic_specific_force` on
   the *truth* vehicle) and the true body rates go through the IMU model
@@ -21,13 +23,17 @@ state of every sample into the flight's record buffer, and the specific
 force is a closed-form function of that state (lift and drag of eqs.
 (4)-(6), one rotation), so one vectorised numpy evaluation per guidance
 interval (200 samples), IMU and estimator included, costs about 2 ms (a
-few percent of a flight's wall time, 1.4 s of a 725 s Case-1 flight) and
+few percent of a flight's wall time, 1.4 s of a 725 s Case-1 flight; with
+the limiter on, one evaluation per 0.1 s period costs about 0.7 ms, 4 s of
+a dispersed flight, measured with cProfile in issue 18) and
 leaves the kernel, its record layout and the C generator (which another
 change parameterises) untouched; an extra output of the generated C would
 cost nearly nothing but would change the kernel's interface. The estimates
 are needed only at the re-plans (every 1 s), so batching an interval
 changes nothing the guidance sees: the re-plan at ``t_i`` uses the
-samples before ``t_i``.
+samples before ``t_i``. The navigation error of each stretch is drawn
+before it is flown (:meth:`Sensing.x_error`), so the attitude loop inside
+it sees the same navigated state as the sensing afterwards.
 """
 
 import inspect
