@@ -22,9 +22,11 @@
 #
 # Four ablation stores fly the first 50 draws with one part switched off:
 # the estimates, the density allowance, the limiter or the terminal
-# feedback.
-# Every store here pairs run by run with `case1-online` (same seed, same
-# indices, same draws; the truth is dispersed, the flight software is not).
+# feedback; one flies the first 50 with the navigation error on.
+# Every Case 1 store with full dispersions pairs run by run with
+# `case1-online` (same seed, same indices, same draws; the truth is
+# dispersed, the flight software is not); the paper's uncertainty classes
+# and Case 2 are flown with the same seed.
 # The chapter reads only the committed stores and flies two corner flights.
 
 # %% tags=["remove-input"]
@@ -188,8 +190,9 @@ show([{names.get(k, k): v for k, v in row.items()} for row in abl], "scheme")
 #   most flights fail, missing the flight-path angle at $h_f$ or ending on
 #   failed re-solves (the paper's scheme under dispersions, as in the
 #   campaign chapter). No flight stops on a path limit, but with the
-#   stale nominal model the limiter lets the load factor of 4 runs past
-#   1.01 × its limit (at most 1.017 ×);
+#   stale nominal model the limiter lets the load factor of
+#   {glue:text}`no_est_above` runs past 1.01 × its limit (at most
+#   {glue:text}`no_est_worst_n` ×);
 # * **the density allowance**: without it ($u = 0$) the flights whose
 #   smaller coefficient multiplier is drawn low stop on the heat rate. The
 #   re-plan reads the density as $\min(K_L, K_D)$, which under-reads the
@@ -200,6 +203,13 @@ show([{names.get(k, k): v for k, v in row.items()} for row in abl], "scheme")
 #   waves and the stale plan between re-solves push it over;
 # * **the terminal feedback**: without it every flight still meets (35)
 #   on these draws, but its errors at the $h_f$ crossing grow several-fold.
+
+# %% tags=["remove-cell"]
+no_e = st.outcome_summary(STORES["case1-robust-no-estimator"][0])
+glue("no_est_above", str(no_e["above_1pct"]), display=False)
+glue("no_est_worst_n", f"{no_e['worst_path_ratio']['load_factor']:.3f}", display=False)
+s_u = st.outcome_summary(STORES["case1-robust-density0"][0])
+glue("no_u_stops", f"{s_u['path_violations']} of the first {s_u['n']}", display=False)
 
 # %%
 no_u = STORES["case1-robust-density0"][0]
@@ -238,19 +248,42 @@ for label, runs in (("default, no navigation error", first50),
                 "worst gamma error at h_f (deg)": f"{np.nanmax(te['gamma_deg']):.4f}"})
 show(nav, "scheme")
 
+# %% tags=["remove-cell"]
+s_nav, s_def = st.outcome_summary(nav_rows), st.outcome_summary(first50)
+te_nav = st.terminal_errors(nav_rows, "at_h_f_crossing")
+te_def = st.terminal_errors(first50, "at_h_f_crossing")
+missed = [r for r in nav_rows if not r["meets_taem_tolerance"]]
+glue("nav_k", f"{s_nav['k']} of the {s_nav['n']}", display=False)
+glue("nav_ci", interval(s_nav), display=False)
+glue("nav_above", str(s_nav["above_1pct"]), display=False)
+glue("nav_worst_n", f"{s_nav['worst_path_ratio']['load_factor']:.3f}", display=False)
+growth = np.nanmedian(te_nav["V_ftps"]) / np.nanmedian(te_def["V_ftps"])
+glue("nav_v_growth", f"{growth:.0f}", display=False)
+glue("nav_missed", ", ".join(str(r["index"]) for r in missed) or "none", display=False)
+
+
+def _span(key, fmt):
+    v = [r[f"terminal_error.at_h_f_crossing.{key}"] for r in missed]
+    return "–".join(format(x, fmt) for x in (min(v), max(v))) if v else "-"
+
+
+glue("nav_missed_V", _span("V_ftps", ".1f"), display=False)
+glue("nav_missed_gamma", _span("gamma_deg", ".2f"), display=False)
+da = [r["terminal.max_delta_alpha_deg"] for r in missed]
+glue("nav_missed_dalpha", f"{max(da):.1f}" if da else "-", display=False)
+
 # %% [markdown]
-# With the navigation error on, 48 of the 50 flights meet (35) (Wilson
-# 95 %: 86.5–98.9 %, above the issue's 95 % only at its point estimate);
-# none stops on a path limit, one load-factor maximum reaches 1.011 × its
-# limit, and the median V error at the $h_f$ crossing grows tenfold. The
-# two misses, runs 8 and 20, end 5.6–8.3 ft/s and 0.17–0.26° from the TAEM
-# point at the crossing. In run 20 (flown again from the package: the same
-# stop and errors) the terminal feedback commands up to 4.2° of α in its
-# last 23 updates, with the navigation error at the end at −13.5 ft in
-# altitude, −0.05 ft/s in speed and 0.018° in γ. Why a navigation error
-# of that size costs so much at the crossing is not yet understood (open,
-# issue 18): the terminal law predicts the crossing from the navigated
-# state and has no model of its error.
+# With the navigation error on, {glue:text}`nav_k` flights meet (35)
+# (Wilson 95 %: {glue:text}`nav_ci`); none stops on a path limit,
+# {glue:text}`nav_above` load-factor maxima exceed 1.01 × the limit (at
+# most {glue:text}`nav_worst_n` ×), and the median V error at the $h_f$
+# crossing grows {glue:text}`nav_v_growth`-fold. The runs that miss
+# ({glue:text}`nav_missed`) cross $h_f$ {glue:text}`nav_missed_V` ft/s and
+# {glue:text}`nav_missed_gamma`° from the TAEM point, with terminal
+# corrections of up to {glue:text}`nav_missed_dalpha`° in α. Why a
+# navigation error of this size costs so much at the crossing is not yet
+# understood (open): the terminal law predicts the crossing from the
+# navigated state and has no model of its error.
 
 # %% [markdown]
 # ## 5. Path maxima
@@ -381,7 +414,7 @@ plt.close(rt["figure"])
 #   the path limits: the dynamic pressure and the heat rate are
 #   density-driven, and the density is not observable from the sensed
 #   accelerations (errata G5). The allowance closes that case (Section 4:
-#   without it, one flight in four of the first 50 stops on the heat rate)
+#   without it, {glue:text}`no_u_stops` flights stop on the heat rate)
 #   at a cost: every flight plans q̄ 10 % and the heat rate 5 % further from
 #   their limits.
 # * The sensed-load limiter and the terminal feedback act on what the
