@@ -275,7 +275,8 @@ glue("nav_missed_dalpha", f"{max(da):.1f}" if da else "-", display=False)
 # %% [markdown]
 # With the navigation error on, {glue:text}`nav_k` flights meet (35)
 # (Wilson 95 %: {glue:text}`nav_ci`); none stops on a path limit,
-# {glue:text}`nav_above` load-factor maxima exceed 1.01 × the limit (at
+# the load-factor maximum exceeds 1.01 × the limit in {glue:text}`nav_above`
+# run(s) (at
 # most {glue:text}`nav_worst_n` ×), and the median V error at the $h_f$
 # crossing grows {glue:text}`nav_v_growth`-fold. The runs that miss
 # ({glue:text}`nav_missed`) cross $h_f$ {glue:text}`nav_missed_V` ft/s and
@@ -310,7 +311,9 @@ plt.close(fig["figure"])
 # (200 runs), the scheme before issue 18 (200 runs, `case1-online`) and the
 # ablation without the sensed-load limiter (50 runs). Solid line: the
 # limit; dashed: 1.01 times it. Runs that stopped on a path limit sit at
-# 1.02. Not in the paper, which flies no dispersion.
+# 1.02; runs whose maximum lies below 0.85 are counted in the first bin
+# (the tall steps at the left edge). Not in the paper, which flies no
+# dispersion.
 # ```
 #
 # ## 6. The flights that miss
@@ -351,7 +354,11 @@ st.failure_classes(fails, coarse=True)
 # the band.
 
 # %%
-flights = {f"{name}: CL, CD, density x {corners.CORNER_FLIGHTS[name]}":
+def _corner_label(name):
+    return ", ".join(f"{k} x {v:g}" for k, v in corners.CORNER_FLIGHTS[name].items())
+
+
+flights = {f"{name}: {_corner_label(name)}":
            (corners.corner_flight(name), corners.expected_multipliers(name))
            for name in corners.CORNER_FLIGHTS}
 traces = frob.estimator_trace_figure(flights)
