@@ -25,6 +25,10 @@ The checks (each one shown failing on a broken page in
   ``<figure>`` whose ``<figcaption>`` carries a figure number ("Fig. N",
   the book's "Book fig. N."), and the page links to each numbered figure
   (``{numref}``) from outside the figure itself;
+* no figure text too small as shown: the style's smallest text (9 pt, tick
+  labels and legends) of every PNG figure, drawn at the dpi its file records
+  and scaled to the width the page shows it at, reads at 7 pt or more
+  (:func:`shown_text_pt`); a figure drawn too wide for the page column fails;
 * every internal ``<a href>`` resolves to a built file, its ``#fragment``
   is an id in that file, and the target holds what the link text names
   (:func:`named_items`, :func:`holds_item`): a link whose text names a
@@ -98,7 +102,7 @@ CHECK_JS = r"""
   }
   // Figures: every image of the content sits in a <figure> with a numbered <figcaption>,
   // and each numbered figure is linked to from the page outside itself ({numref}).
-  out.figures = {images: 0, numbered: 0, ids: [], uncaptioned: [], unreferenced: []};
+  out.figures = {images: 0, numbered: 0, ids: [], uncaptioned: [], unreferenced: [], sizes: []};
   const content = document.querySelector('article.bd-article') || document.querySelector('main')
     || document.body;
   const FIGNUM = /\bfig\.\s*\d+/i;
@@ -109,6 +113,8 @@ CHECK_JS = r"""
   };
   for (const img of content.querySelectorAll('img')) {
     out.figures.images += 1;
+    out.figures.sizes.push({src: img.getAttribute('src') || '', natural: img.naturalWidth,
+                            shown: img.getBoundingClientRect().width});
     if (!number(img.closest('figure'))) {
       out.figures.uncaptioned.push((img.getAttribute('src') || '').slice(0, 120));
     }
@@ -271,9 +277,16 @@ class Chromium:
         self._wait_event("Page.loadEventFired")
 
     def check(self, url):
-        """Open ``url`` and run :data:`CHECK_JS`; returns its findings (a dict)."""
+        """Open ``url`` and run :data:`CHECK_JS`; returns its findings (a dict).
+
+        Each figure's entry of ``findings["figures"]["sizes"]`` gets the ``dpi``
+        its PNG file records (None for another format or a remote image).
+        """
         self.open(url)
-        return self.evaluate(CHECK_JS)
+        found = self.evaluate(CHECK_JS)
+        for size in found.get("figures", {}).get("sizes", []):
+            size["dpi"] = image_dpi(url, size["src"])
+        return found
 
     def texts(self, url, ids):
         """Visible text of the page ``url`` and of its elements ``ids`` (None when absent)."""
@@ -337,6 +350,12 @@ def render_problems(findings):
             for c in findings.get("cut_code", [])]
     figs = findings.get("figures", {})
     out += [f"figure without a numbered caption: {src}" for src in figs.get("uncaptioned", [])]
+    for size in figs.get("sizes", []):
+        pt = shown_text_pt(size)
+        if pt is not None and pt < MIN_SHOWN_PT:
+            out.append(f"figure text too small as shown: its {STYLE_SMALLEST_PT:g}-pt text reads at "
+                       f"{pt:.1f} pt ({size['natural']} px drawn at {size['dpi']:.0f} dpi, shown "
+                       f"{size['shown']:.0f} px wide): {size['src']}")
     out += [f"figure not referred to by its number in the text: {f}"
             for f in figs.get("unreferenced", [])]
     first = findings.get("first_cell")
@@ -344,6 +363,42 @@ def render_problems(findings):
         line = IMPORT_LINE.search(first).group(0).strip()
         out.append(f"the first visible code cell is plumbing (an import): {line}")
     return out
+
+
+#: The smallest text of the book's style (``rlv_igc.mplstyle``: tick labels and legends), pt.
+STYLE_SMALLEST_PT = 9.0
+
+#: The smallest size that text of a figure may read at as shown in the page, pt.
+MIN_SHOWN_PT = 7.0
+
+
+def shown_text_pt(size):
+    """The size in pt at which the style's smallest text reads as the figure is shown.
+
+    A ``STYLE_SMALLEST_PT`` font drawn at ``dpi`` is ``pt / 72 * dpi`` image px tall; the
+    page scales the image by ``shown / natural`` and a CSS pt is 96 / 72 px. None when the
+    image records no dpi or did not load.
+    """
+    if not size.get("dpi") or not size.get("natural"):
+        return None
+    return STYLE_SMALLEST_PT * size["dpi"] / 96.0 * size["shown"] / size["natural"]
+
+
+def image_dpi(page_url, src):
+    """The dpi a PNG image of the page ``page_url`` (a ``file://`` URI) records, or None."""
+    from urllib.parse import urljoin
+
+    target = urlsplit(urljoin(page_url, src))
+    if target.scheme != "file" or not target.path.lower().endswith(".png"):
+        return None
+    try:
+        from PIL import Image
+
+        with Image.open(unquote(target.path)) as im:
+            dpi = im.info.get("dpi")
+    except OSError:
+        return None
+    return float(dpi[0]) if dpi else None
 
 
 #: A Python import statement at the start of a line of code.

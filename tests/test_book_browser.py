@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 
 from tests.browser import (Chromium, holds_item, internal_link_target, link_problems, named_items,
-                           render_problems)
+                           render_problems, shown_text_pt)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -88,6 +88,19 @@ PAGES = {
         :name: fig-uncited
 
         **A dot** that nobody refers to.
+        ```
+        """,
+    # numbered, captioned and cited, but drawn 20 in wide at 100 dpi: shown at the
+    # column's width its 9-pt text reads at less than 7 pt
+    "small_text_figure": """
+        # A figure too wide for the page
+
+        {numref}`fig-wide` is too wide.
+
+        ```{figure} wide.png
+        :name: fig-wide
+
+        **A wide figure** with text too small to read.
         ```
         """,
     "dead_links": """
@@ -165,7 +178,11 @@ def small_book(tmp_path_factory):
 
     fig = plt.figure(figsize=(1, 1))
     fig.gca().plot([0, 1], [0, 1])
-    fig.savefig(src / "dot.png", dpi=40)
+    fig.savefig(src / "dot.png", dpi=100)       # shown at its 100 px: 9-pt text reads 9.4 pt
+    plt.close(fig)
+    fig = plt.figure(figsize=(20, 2))
+    fig.gca().plot([0, 1], [0, 1])
+    fig.savefig(src / "wide.png", dpi=100)      # 2,000 px, shown at the column's width
     plt.close(fig)
     for name, cells in NOTEBOOKS.items():
         (src / f"{name}.ipynb").write_text(_notebook(cells))
@@ -251,6 +268,20 @@ def test_figures_without_a_numbered_caption_are_caught(browser, small_book):
     assert len(problems) == 2 and all(p.startswith("figure without a numbered caption: ")
                                       and p.endswith("dot.png") for p in problems), problems
     assert f["figures"]["images"] == 2 and f["figures"]["numbered"] == 0
+
+
+@pytest.mark.slow
+def test_a_figure_whose_text_is_too_small_as_shown_is_caught(browser, small_book):
+    f = _check(browser, small_book, "small_text_figure")
+    problems = render_problems(f)
+    assert len(problems) == 1 and problems[0].startswith("figure text too small as shown: its 9-pt"), \
+        problems
+    (size,) = f["figures"]["sizes"]
+    assert size["natural"] == 2000 and abs(size["dpi"] - 100) < 0.1 and size["shown"] < 1000, size
+    assert shown_text_pt(size) < 7.0 and problems[0].endswith("wide.png")
+    # the good page's figure, shown at its natural size, reads at 9 * 100 / 96 pt
+    (good,) = _check(browser, small_book, "good")["figures"]["sizes"]
+    assert abs(shown_text_pt(good) - 9.375) < 0.1, good
 
 
 @pytest.mark.slow

@@ -83,3 +83,19 @@ def test_an_unstyled_figure_function_is_found(monkeypatch):
                         inspect.unwrap(allocation.draw_allocation_sweep))
     found = {f"{m}.{n}": f for m, n, f in _figure_functions()}
     assert not getattr(found["allocation.draw_allocation_sweep"], "__rlv_igc_styled__", False)
+
+
+def test_no_figure_function_draws_wider_than_the_page_column_allows():
+    """Shown 660 px wide (the book's text column in a 1280-px window, measured in Chromium), a
+    figure W in wide reads its 9-pt text at 9 * 660 / (96 W) pt: 7 pt or more needs
+    W <= 8.84 in; 8.5 in leaves a margin. The browser test of the built book measures the
+    same on every figure; this catches a literal width early."""
+    import re
+    from pathlib import Path
+
+    wide = []
+    for path in sorted(Path(figures.__file__).parent.glob("*.py")):
+        for m in re.finditer(r"figsize=\(\s*([0-9.]+)\s*[,*]", path.read_text()):
+            if float(m.group(1)) > 8.5:
+                wide.append(f"{path.name}: {m.group(0)}")
+    assert not wide, wide

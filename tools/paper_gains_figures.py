@@ -26,7 +26,7 @@ DEG = math.pi / 180.0
 
 
 def observer_figure(out):
-    fig, ax = plt.subplots(1, 2, figsize=(10, 3.6))
+    fig, ax = plt.subplots(1, 2, figsize=(8.5, 3.6))
     P = gs.PAPER_OBSERVER
     for dt, c in ((0.005, "C3"), (0.001, "C1"), (0.0005, "C2")):
         m = gs.observer_limit_cycle(P, dt, t_final=12.0, window=0.5, series=True)
@@ -109,7 +109,7 @@ def flight_figure(out):
     from rlv_igc.vehicle import load_vehicle
     v = load_vehicle()
     plan = solve_offline(v, "original")
-    fig, ax = plt.subplots(1, 2, figsize=(11, 3.8))
+    fig, ax = plt.subplots(1, 2, figsize=(8.5, 3.8))
     res = {}
     for name in NAMES:
         r = gs.fly(v, plan, gs.build_controller(v.inertia, name), inertia_scale=1.3, t_final=120.0,

@@ -38,6 +38,7 @@ from myst_nb import glue
 from rlv_igc.campaign import corners
 from rlv_igc.campaign import robust
 from rlv_igc.campaign import statistics as st
+from rlv_igc.figures import Table
 from rlv_igc.figures import robust as frob
 
 STORES = {name: st.load(st.committed_store(name)) for name in robust.ROBUST_CAMPAIGNS}
@@ -414,7 +415,106 @@ plt.close(rt["figure"])
 # mean re-solve is 0.58 s on its own machine.
 # ```
 #
-# ## 9. Where this leaves the scheme
+# ## 9. Tails from the 1,000-run store
+#
+# Two hundred runs say how often (35) is met; they say little about the
+# rare flight. The store `case1-robust-1000` flies the default scheme
+# again on the same dispersions and seed, runs 0 to 999, so its first 200
+# runs are the draws of `case1-robust` (issue 20). It is built in parts (a
+# campaign resumes, flying only the indices the store lacks); the table
+# says how many runs it holds now. For each tail quantity, a run's path
+# maximum over its limit or its error at the $h_f$ crossing over the
+# tolerance of (35), the table gives the 99th percentile with a
+# distribution-free 95 % interval between two order statistics
+# (`statistics.quantile_interval`; "∞" where the runs are too few to bound
+# it) and the fraction of runs above each level with its exact
+# (Clopper–Pearson) interval (`statistics.exceedance`). A run that never
+# crosses $h_f$ counts above every level of the terminal errors.
+
+# %% tags=["remove-cell"]
+TAIL_ROWS, TAIL_SETTINGS, TAIL_PROV = st.load(st.committed_store(robust.TAIL_STORE))
+TAIL_N = len(TAIL_ROWS)
+TAILS = st.tail_table(TAIL_ROWS)
+LABELS = {"heat_rate": "heat rate / limit",
+          "dynamic_pressure": "dynamic pressure / limit",
+          "load_factor": "load factor / limit", "V_ftps": "V error at h_f / 3 ft/s",
+          "gamma_deg": "gamma error at h_f / 0.1 deg"}
+
+
+def _p(e):
+    lo, hi = e["interval"]
+    return f"{e['k']}/{e['n']} ({100 * lo:.2f}–{100 * hi:.2f} %)"
+
+
+def _q(r):
+    qi = r["quantile"]
+    hi = "∞" if np.isinf(qi["hi"]) else f"{qi['hi']:.4f}"
+    return f"{qi['estimate']:.4f} ({qi['lo']:.4f}–{hi})"
+
+
+# %% tags=["nbval-check-output"]
+s_t = st.success(TAIL_ROWS)
+display(Markdown(
+    f"**{robust.TAIL_STORE}**: {TAIL_N} of {TAIL_SETTINGS['runs']} runs flown "
+    f"(commit {(TAIL_PROV or {}).get('git_commit', '?')[:10]}); inside (35): "
+    f"{s_t['k']}/{s_t['n']}, Wilson 95 % {interval(s_t)}, Clopper–Pearson "
+    f"{100 * s_t['clopper_pearson'][0]:.1f}–{100 * s_t['clopper_pearson'][1]:.1f} %; "
+    f"stops: {st.stop_reasons(TAIL_ROWS)}"))
+LEVELS = (0.95, 1.0, 1.01)
+Table(["quantity", "runs", "no value", "median", "99th percentile (95 % CI)",
+       "largest", *(f"above {lv:g}: runs (95 % CI)" for lv in LEVELS)],
+      [[LABELS[r["quantity"]], r["n"], r["missing"], f"{r['median']:.4f}", _q(r),
+        f"{r['max']:.4f}", *(_p(r["exceed"][lv]) for lv in LEVELS)] for r in TAILS])
+
+# %% tags=["remove-cell"]
+tails = {r["quantity"]: r for r in TAILS}
+glue("tail_n", str(TAIL_N), display=False)
+glue("tail_k", f"{s_t['k']}/{s_t['n']}", display=False)
+glue("tail_ci", interval(s_t), display=False)
+none = [LABELS[q].split(" /")[0] for q, r in tails.items()
+        if r["exceed"][1.01]["k"] == 0]
+glue("tail_none_101", ", ".join(none) or "none of the quantities", display=False)
+bound = st.exceedance(np.zeros(TAIL_N), 0.0)["interval"][1]      # k = 0 of n
+glue("tail_bound_101", f"{100 * bound:.2f} %", display=False)
+glue("tail_n_above_1", str(tails["load_factor"]["exceed"][1.0]["k"]), display=False)
+glue("tail_p_above_1", _p(tails["load_factor"]["exceed"][1.0]), display=False)
+glue("tail_n_worst", f"{tails['load_factor']['max']:.4f}", display=False)
+glue("tail_q_worst", f"{tails['heat_rate']['max']:.4f}", display=False)
+glue("tail_v_worst", f"{3.0 * tails['V_ftps']['max']:.3f}", display=False)
+glue("tail_g_worst", f"{0.1 * tails['gamma_deg']['max']:.4f}", display=False)
+tf = frob.tail_figure(TAIL_ROWS)
+glue("fig_robust_tails", tf["figure"], display=False)
+plt.close(tf["figure"])
+
+# %% [markdown]
+# Of the {glue:text}`tail_n` runs flown, {glue:text}`tail_k` meet (35)
+# (Wilson 95 %: {glue:text}`tail_ci`). No run lies above 1.01 of its
+# limit or tolerance in: {glue:text}`tail_none_101`. For each of these, with
+# none in {glue:text}`tail_n` runs, the probability of such a flight is below
+# {glue:text}`tail_bound_101` at 95 % confidence (the exact bound
+# $1 - 0.025^{1/n}$, about $3.7/n$), and no smaller probability can be
+# claimed from this store. The load factor, which the limiter holds at its
+# limit, is the one quantity that ends above 1 in a sizeable fraction of
+# the runs ({glue:text}`tail_p_above_1`), at most
+# {glue:text}`tail_n_worst` × its limit; the heat rate reaches at most
+# {glue:text}`tail_q_worst` × its limit. The errors at the $h_f$ crossing
+# stay far inside (35): at most {glue:text}`tail_v_worst` ft/s and
+# {glue:text}`tail_g_worst`°. {numref}`fig-robust-tails` draws the whole
+# exceedance curves.
+#
+# ```{glue:figure} fig_robust_tails
+# :name: fig-robust-tails
+#
+# Fraction of the runs of `case1-robust-1000` whose path maximum over its
+# limit (top) or whose error at the $h_f$ crossing over its tolerance of
+# (35) (bottom, log axis) lies above each level, with the pointwise exact
+# 95 % interval (shaded). Where no run lies above a level the curve stops;
+# the band's upper edge there is what the runs still allow. Solid vertical
+# line: the limit or the tolerance. Not in the paper, which flies no
+# dispersion.
+# ```
+#
+# ## 10. Where this leaves the scheme
 #
 # * The on-board estimates converge to the truth's multipliers within a
 #   fraction of a percent (Section 7), but estimation alone does not hold

@@ -22,7 +22,7 @@ settings, and the flags are the command lines that fly them again
 from rlv_igc.campaign.dispersion import Dispersion
 from rlv_igc.campaign.runner import CampaignSpec
 
-__all__ = ["ROBUST_CAMPAIGNS", "BASELINE_STORE", "ABLATIONS", "command_line"]
+__all__ = ["ROBUST_CAMPAIGNS", "BASELINE_STORE", "ABLATIONS", "TAIL_STORE", "command_line"]
 
 #: The store every robust campaign is paired with: the scheme before issue 18.
 BASELINE_STORE = "case1-online"
@@ -80,3 +80,11 @@ def command_line(name, out="DIR"):
         raise KeyError(f"no robust campaign {name!r}; known: {sorted(ROBUST_CAMPAIGNS)}")
     return " ".join(["python -m rlv_igc campaign", "--out", f"{out}/{name}", "--workers", "2",
                      *ROBUST_CAMPAIGNS[name]["flags"]])
+
+
+#: The 1,000-run store (issue 20 §4): ``case1-robust``'s scheme and dispersions, the same
+#: seed, runs 0-999; its first 200 runs are ``case1-robust``'s draws. The chapter's tail
+#: statistics (:func:`~rlv_igc.campaign.statistics.tail_table`) come from it. It is
+#: built in parts (``campaign`` resumes: it flies only the indices the store lacks), so a
+#: committed copy may hold fewer than 1,000 rows; the chapter says how many.
+TAIL_STORE = "case1-robust-1000"

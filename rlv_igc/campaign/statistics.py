@@ -31,7 +31,8 @@ from rlv_igc.vehicle.data_dir import DATA_DIR
 __all__ = ["CAMPAIGNS_DIR", "committed_store", "load", "wilson_interval", "clopper_pearson_interval", "success",
            "stop_reasons", "column", "quantiles", "terminal_errors", "path_margins", "solve_times", "unit_draws",
            "sensitivity", "classify_failures", "failure_class", "failure_classes", "class_draw_means", "paired_outcomes",
-           "paired_stop_reasons", "TERMINAL_KEYS", "mcnemar_exact", "density_masking", "path_ratios", "outcome_summary"]
+           "paired_stop_reasons", "TERMINAL_KEYS", "mcnemar_exact", "density_masking", "path_ratios", "outcome_summary",
+           "TAIL_TOLERANCES", "TAIL_LEVELS", "exceedance", "quantile_interval", "tail_values", "tail_table"]
 
 #: Folder of the committed campaigns (``rlv_igc/data/campaigns``).
 CAMPAIGNS_DIR = Path(DATA_DIR) / "campaigns"
@@ -555,3 +556,166 @@ def outcome_summary(rows, confidence=0.95):
             "solver_failures": stops.get("solver_failures", 0), "worst_path_ratio": worst,
             "above_1pct": int(above.sum()),
             "worst_resolve_s": float(np.nanmax(wr)) if np.isfinite(wr).any() else math.nan, **total}
+
+
+#: The stop test (35)'s tolerances on the errors at the ``h_f`` crossing (ft/s, deg);
+#: the height error there is zero by construction (the crossing is where h = h_f).
+TAIL_TOLERANCES = {"V_ftps": 3.0, "gamma_deg": 0.1}
+
+#: The levels of the tail table: a path maximum over its limit, a terminal error over
+#: its tolerance of (35).
+TAIL_LEVELS = (0.5, 0.8, 0.9, 0.95, 0.99, 1.0, 1.01)
+
+
+def exceedance(a, threshold, confidence=0.95, missing="exceeds"):
+    """How often a run's value lies above ``threshold``: ``k / n`` with its exact interval.
+
+    Parameters
+    ----------
+    a : array_like
+        One value per run (NaN where the run recorded none).
+    threshold : float
+        The level; a value strictly above it counts.
+    confidence : float, optional
+        Two-sided level of the Clopper-Pearson interval (0.95).
+    missing : {"exceeds", "drop"}, optional
+        A NaN counts as above every level (``"exceeds"``: the run has no
+        value because it stopped before it could record one, the
+        conservative reading) or is left out of ``n`` (``"drop"``).
+
+    Returns
+    -------
+    dict
+        ``n``, ``k``, ``p`` (``k / n``), ``interval`` (Clopper-Pearson
+        ``(lo, hi)``), ``missing`` (the NaN count).
+
+    Examples
+    --------
+    No run of 1,000 above the level still bounds the probability: the exact
+    upper bound is ``1 - 0.025 ** (1 / 1000)``, 3.7/n (the "rule of three"
+    of a one-sided 95 % bound is 3.0/n):
+
+    >>> e = exceedance(np.zeros(1000), 0.5)
+    >>> e["k"], e["n"], round(e["interval"][1] * 1000, 2)
+    (0, 1000, 3.68)
+    >>> exceedance([1.0, np.nan], 0.5)["k"], exceedance([1.0, np.nan], 0.5, missing="drop")["n"]
+    (2, 1)
+    >>> exceedance([1.0], 0.5, missing="skip")
+    Traceback (most recent call last):
+    ...
+    ValueError: missing must be 'exceeds' or 'drop'; found 'skip'
+    """
+    if missing not in ("exceeds", "drop"):
+        raise ValueError(f"missing must be 'exceeds' or 'drop'; found {missing!r}")
+    threshold = check_real("threshold", threshold)
+    a = np.asarray(a, dtype=float).ravel()
+    nan = ~np.isfinite(a)
+    if missing == "drop":
+        n, k = int((~nan).sum()), int((a[~nan] > threshold).sum())
+    else:
+        n, k = a.size, int((a[~nan] > threshold).sum() + nan.sum())
+    if n == 0:
+        raise ValueError("need at least one run with a value; found none")
+    return {"n": n, "k": k, "p": k / n, "interval": clopper_pearson_interval(k, n, confidence),
+            "missing": int(nan.sum())}
+
+
+def quantile_interval(a, q, confidence=0.95):
+    """The ``q``-quantile of the runs' values with a distribution-free interval.
+
+    The interval is between two order statistics ``x_(l) <= x_(u)`` (1-based),
+    chosen from the binomial law of the count below the true quantile:
+    ``P(x_(l) <= xi_q <= x_(u)) = F(u - 1) - F(l - 1) >= confidence`` with
+    ``F`` the ``Binomial(n, q)`` distribution function, each tail at most
+    ``(1 - confidence) / 2``. It assumes nothing about the distribution; where
+    ``n`` is too small for a tail (e.g. the 99.9th percentile of 1,000 runs),
+    that end is infinite, not a guess.
+
+    Parameters
+    ----------
+    a : array_like
+        One value per run; NaN entries are left out.
+    q : float
+        The quantile, ``0 < q < 1``.
+    confidence : float, optional
+        Two-sided level (0.95).
+
+    Returns
+    -------
+    dict
+        ``n``, ``estimate`` (the order statistic ``x_(ceil(n q))``,
+        :func:`numpy.quantile` with ``method="inverted_cdf"``, which the
+        interval always holds), ``lo``, ``hi`` (``-inf``
+        / ``inf`` where unbounded), ``coverage`` (the interval's exact level).
+
+    Examples
+    --------
+    >>> r = quantile_interval(np.arange(1.0, 101.0), 0.5)
+    >>> r["lo"], r["hi"], round(r["coverage"], 4)
+    (40.0, 61.0, 0.9648)
+    >>> quantile_interval(np.arange(100.0), 0.99)["hi"]
+    inf
+    >>> quantile_interval([1.0, 2.0], 1.0)
+    Traceback (most recent call last):
+    ...
+    rlv_igc.errors.DomainError: q must be in (0.0, 1.0); found 1.0
+    """
+    q = check_real("q", q, low=0.0, high=1.0, low_open=True, high_open=True)
+    confidence = _check_confidence(confidence)
+    from scipy.stats import binom
+
+    x = np.sort(np.asarray(a, dtype=float).ravel())
+    x = x[np.isfinite(x)]
+    n = x.size
+    if n == 0:
+        raise ValueError("need at least one finite value; found none")
+    tail = (1.0 - confidence) / 2.0
+    # largest l with P(B <= l - 1) <= tail, smallest u with P(B <= u - 1) >= 1 - tail
+    l = int(binom.ppf(tail, n, q))
+    if l >= 1 and binom.cdf(l - 1, n, q) > tail:
+        l -= 1
+    u = int(binom.ppf(1.0 - tail, n, q)) + 1
+    cov = float((binom.cdf(u - 1, n, q) if u <= n else 1.0) - (binom.cdf(l - 1, n, q) if l >= 1 else 0.0))
+    return {"n": n, "estimate": float(np.quantile(x, q, method="inverted_cdf")),
+            "lo": float(x[l - 1]) if l >= 1 else -math.inf,
+            "hi": float(x[u - 1]) if u <= n else math.inf, "coverage": cov}
+
+
+def tail_values(rows):
+    """Each run's path maxima over their limits and errors at the ``h_f`` crossing over their tolerances.
+
+    Returns
+    -------
+    dict
+        ``{name: array}`` (1 = at the limit or the tolerance of (35)):
+        ``heat_rate``, ``dynamic_pressure``, ``load_factor``
+        (:func:`path_ratios`), and ``V_ftps``, ``gamma_deg`` (the error at the
+        ``h_f`` crossing over :data:`TAIL_TOLERANCES`, NaN for a run that did
+        not cross ``h_f``). All runs, whatever their outcome.
+    """
+    out = dict(path_ratios(rows))
+    for key, tol in TAIL_TOLERANCES.items():
+        out[key] = column(rows, f"terminal_error.at_h_f_crossing.{key}") / tol
+    return out
+
+
+def tail_table(rows, levels=TAIL_LEVELS, q=0.99, confidence=0.95):
+    """The tail statistics of one campaign: per quantity of :func:`tail_values`, its tails.
+
+    Returns
+    -------
+    list of dict
+        One row per quantity: ``quantity``, ``n``, ``missing`` (runs with no
+        value, counted above every level), ``median``, ``quantile``
+        (:func:`quantile_interval` at ``q``), ``max``, and ``exceed``:
+        ``{level: exceedance(...)}``.
+    """
+    out = []
+    for name, a in tail_values(rows).items():
+        finite = a[np.isfinite(a)]
+        out.append({"quantity": name, "n": int(a.size), "missing": int(a.size - finite.size),
+                    "median": float(np.median(finite)) if finite.size else math.nan,
+                    "quantile": quantile_interval(finite, q, confidence) if finite.size else None,
+                    "max": float(finite.max()) if finite.size else math.nan,
+                    "exceed": {lv: exceedance(a, lv, confidence) for lv in levels}})
+    return out

@@ -22,7 +22,7 @@ def draw_allocation_sweep(data, title=None):
     """
     import matplotlib.pyplot as plt
 
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.6), constrained_layout=True)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(8.5, 3.4), constrained_layout=True)
     x = data["moment"] / 1e3
     for j, name in enumerate(data["surfaces"]):
         a1.plot(x, np.rad2deg(data["delta_as"][:, j]), label=name)

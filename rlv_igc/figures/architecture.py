@@ -171,7 +171,7 @@ def _box(ax, xy, w, h, text, sub, face):
 def _draw(d):
     import matplotlib.pyplot as plt
 
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9.5, 8.6), dpi=DPI, height_ratios=[1.0, 0.9],
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8.5, 8.2), dpi=DPI, height_ratios=[1.0, 0.9],
                                  constrained_layout=True)
     w, h = 2.6, 1.25
     pos = {b["key"]: np.array(b["xy"], dtype=float) for b in d["blocks"]}

@@ -47,7 +47,7 @@ def terminal_error_figure(rows, where="at_h_f_crossing"):
     plt = _plt()
     errs = st.terminal_errors(rows, where=where)
     tol = {"h_ft": 30.0, "V_ftps": 3.0, "gamma_deg": 0.1}
-    fig, axs = plt.subplots(1, 3, figsize=(9, 2.6), dpi=DPI)
+    fig, axs = plt.subplots(1, 3, figsize=(8.5, 2.6), dpi=DPI)
     for ax, (k, unit) in zip(axs, st.TERMINAL_KEYS):
         a = errs[k][np.isfinite(errs[k])]
         ax.hist(a, bins=20, color="C0")
@@ -93,7 +93,7 @@ def draw_scatter_figure(rows, draws=None, outcome="terminal_error.at_stop.V_ftps
     n = len(names)
     cols = 4
     nr = max(1, -(-n // cols))
-    fig, axs = plt.subplots(nr, cols, figsize=(10, 2.1 * nr + 0.4), dpi=DPI, sharey=True,
+    fig, axs = plt.subplots(nr, cols, figsize=(8.5, 2.1 * nr + 0.4), dpi=DPI, sharey=True,
                             squeeze=False)
     for j, ax in enumerate(axs.flat):
         if j >= n:
@@ -161,7 +161,7 @@ def hardover_figure(rows):
         for r in failed:
             v = r.get(key)
             data[key][r["failure.mode"]][int(r["failure.surface"])] = np.nan if v is None else float(v)
-    fig, axs = plt.subplots(1, 2, figsize=(9, 2.8), dpi=DPI)
+    fig, axs = plt.subplots(1, 2, figsize=(8.5, 2.8), dpi=DPI)
     x = np.arange(len(SURFACES))
     for ax, (key, title) in zip(axs, (("analysis.min_cancel_reach", "others can cancel the held moment x times"),
                                       ("analysis.min_coupled_reach", "demand reach after the failure (min)"))):

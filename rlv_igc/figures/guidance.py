@@ -92,7 +92,7 @@ def draw_trajectory(data, title=""):
     import matplotlib.pyplot as plt
 
     t, x, d = data["t"], data["x"], data["deg"]
-    fig, ax = plt.subplots(3, 3, figsize=(13, 10))
+    fig, ax = plt.subplots(3, 3, figsize=(8.5, 8))
     ax = ax.ravel()
     ax[0].plot(t, x[:, 0] / 1e3)
     ax[0].set_ylabel("h, kft")

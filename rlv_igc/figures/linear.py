@@ -91,7 +91,7 @@ def margin_bars(study, draw=True):
             "sampled_gain": s_gain, "fig": None}
     if draw:
         import matplotlib.pyplot as plt
-        fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(8.5, 3.6))
         width = 0.12
         x = np.arange(3)
         k = 0
@@ -149,7 +149,7 @@ def step_overlay(study, label=MARGIN_POINT, draw=True):
     data = {"t": t, "response": resp, "linear": linear, "M": M, "fig": None}
     if draw:
         import matplotlib.pyplot as plt
-        fig, axes = plt.subplots(2, 3, sharex=True, figsize=(11, 5.5))
+        fig, axes = plt.subplots(2, 3, sharex=True, figsize=(8.5, 5.2))
         for j in range(3):
             ax = axes[0, j]
             for c in CONTROLLERS:

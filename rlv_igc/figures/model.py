@@ -127,7 +127,7 @@ def draw_aero(data):
     """Plot CL, CD and L/D against alpha; returns the figure."""
     import matplotlib.pyplot as plt
 
-    fig, axs = plt.subplots(1, 3, figsize=(11, 3.4), constrained_layout=True)
+    fig, axs = plt.subplots(1, 3, figsize=(8.5, 3.2), constrained_layout=True)
     for ax, key, label in zip(axs, ("CL", "CD", "L_over_D"), ("$C_L$", "$C_D$", "$L/D$")):
         ax.plot(data["alpha_deg"], data[key])
         ax.set_xlabel(r"$\alpha$ (deg)")
@@ -145,7 +145,7 @@ def draw_glide(g):
     import matplotlib.pyplot as plt
 
     t, x = g["t"], g["x"]
-    fig, axs = plt.subplots(2, 3, figsize=(12, 6), constrained_layout=True)
+    fig, axs = plt.subplots(2, 3, figsize=(8.5, 5.4), constrained_layout=True)
     axs[0, 0].plot(t, x[0] / 1e3)
     axs[0, 0].set_ylabel("h (kft)")
     axs[0, 1].plot(t, x[3])

@@ -92,7 +92,7 @@ def fig_admissible_region(gains=None, delta1_max=0.1, delta2_max=0.1, n=121,
     if draw:
         import matplotlib.pyplot as plt
 
-        fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+        fig, axes = plt.subplots(1, 2, figsize=(8.5, 3.8), sharey=True)
         for ax, reg, gg, title in ((axes[0], paper, g, "paper's gains"),
                                    (axes[1], rep, g_rep, "k4 raised")):
             ax.contourf(d1, d2, reg["satisfied"].astype(float), levels=[-0.5, 0.5, 1.5],
@@ -157,7 +157,7 @@ def fig_lyapunov_traces(rng, n_states=8, h=1e-3, draw=True):
     if draw:
         import matplotlib.pyplot as plt
 
-        fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex="col")
+        fig, axes = plt.subplots(2, 2, figsize=(8.5, 5.6), sharex="col")
         for col, key, title in ((0, "lemma2", "Lemma 2, (14), worst disturbance"),
                                 (1, "theorem1", "Theorem 1, (16), p = 0.8")):
             dd = out[key]
@@ -204,7 +204,7 @@ def fig_settling_vs_bound(rng, n_states=16, h=1e-3, draw=True):
     if draw:
         import matplotlib.pyplot as plt
 
-        fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+        fig, axes = plt.subplots(1, 2, figsize=(8.5, 3.8))
         ax = axes[0]
         ax.loglog(T1, r2.t_settle, "o", label="Lemma 1 (a = 1/2)")
         ax.loglog(T2, r2.t_settle, "^", label="with -gamma2 V")
