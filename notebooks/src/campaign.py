@@ -64,8 +64,8 @@ from rlv_igc.figures import campaign as fcamp
 from rlv_igc.paper import REPORTED
 
 online, on_set, on_prov = st.load(st.committed_store("case1-online"))
-offline, off_set, _ = st.load(st.committed_store("case1-offline"))
-case3, c3_set, _ = st.load(st.committed_store("case3"))
+offline, off_set, off_prov = st.load(st.committed_store("case1-offline"))
+case3, c3_set, c3_prov = st.load(st.committed_store("case3"))
 hardover, ho_set, ho_prov = st.load(st.committed_store("case3-hardover"))
 paper_mc, pmc_set, pmc_prov = st.load(st.committed_store("case1-paper"))
 margin, mg_set, mg_prov = st.load(st.committed_store("case1-margin6"))
@@ -78,65 +78,48 @@ def show(key, data):
     plt.close(data["figure"])
 
 
-def ci(s):
-    return (
-        f"{100 * s['rate']:.1f} % ({s['k']}/{s['n']}; Wilson 95 %:"
-        f" {100 * s['wilson'][0]:.1f}-{100 * s['wilson'][1]:.1f} %)"
-    )
+#: the column titles of the three terminal errors, with their units
+ERRORS = [f"|d{k.split('_')[0]}|, {unit}" for k, unit in st.TERMINAL_KEYS]
+#: the stop reasons of a run, in the column order of the outcome tables
+STOPS = ("taem_reached", "taem_missed", "path_violation", "solver_failures")
+
+
+def percents(interval):
+    """An interval of fractions as ``"lo-hi"`` in per cent."""
+    return f"{100 * interval[0]:.1f}-{100 * interval[1]:.1f}"
+
+
+def outcomes(stores):
+    """One row per store (``{label: rows}``): the runs that meet (35), the
+    success rate with its Wilson and Clopper-Pearson 95 % intervals, and the
+    runs per stop reason."""
+    stops = {label: st.stop_reasons(rows) for label, rows in stores.items()}
+    seen = {reason for counts in stops.values() for reason in counts}
+    cols = [s for s in STOPS if s in seen] + sorted(seen - set(STOPS), key=str)
+    table = []
+    for label, rows in stores.items():
+        s = st.success(rows)
+        table.append([label, s["n"], s["k"], f"{100 * s['rate']:.1f}",
+                      percents(s["wilson"]), percents(s["clopper_pearson"]),
+                      *(stops[label].get(c, 0) for c in cols)])
+    return Table(["campaign", "runs", "meet (35)", "success, %", "Wilson 95 %, %",
+                  "Clopper-Pearson 95 %, %", *(f"{c}, runs" for c in cols)], table)
 
 
 # %% tags=["nbval-check-output"]
-print(
-    "on-line store:",
-    on_set["runs"],
-    "runs planned,",
-    len(online),
-    "stored; seed",
-    on_set["seed"],
-    "; guidance",
-    on_set["guidance"],
-    "; commit",
-    (on_prov or {}).get("git_commit", "?")[:10],
-)
-print(
-    "baseline store:",
-    off_set["runs"],
-    "runs planned,",
-    len(offline),
-    "stored; guidance",
-    off_set["guidance"],
-)
-print(
-    "paper-dispersion store:",
-    pmc_set["runs"],
-    "runs planned,",
-    len(paper_mc),
-    "stored; seed",
-    pmc_set["seed"],
-    "; commit",
-    (pmc_prov or {}).get("git_commit", "?")[:10],
-)
-print(
-    "planning-margin store:",
-    mg_set["runs"],
-    "runs planned,",
-    len(margin),
-    "stored; path_margin",
-    mg_set["path_margin"],
-    "; commit",
-    (mg_prov or {}).get("git_commit", "?")[:10],
-)
-print("Case 3 store:", len(case3), "runs")
-print(
-    "Case 3 hard-over store:",
-    ho_set["runs"],
-    "runs planned,",
-    len(hardover),
-    "stored; table",
-    ho_set["failures"],
-    "; commit",
-    (ho_prov or {}).get("git_commit", "?")[:10],
-)
+Table(["store", "campaign", "runs planned", "runs stored", "seed", "guidance",
+       "other setting", "commit"],
+      [[name, label, s.get("runs", "-"), len(rows), s.get("seed", "-"),
+        s.get("guidance", "-"),
+        ", ".join(f"{k} {s[k]}" for k in ("path_margin", "failures") if k in s) or "-",
+        (prov or {}).get("git_commit", "?")[:10]]
+       for name, label, (rows, s, prov) in (
+           ("case1-online", "on-line", (online, on_set, on_prov)),
+           ("case1-offline", "baseline", (offline, off_set, off_prov)),
+           ("case1-paper", "paper dispersion", (paper_mc, pmc_set, pmc_prov)),
+           ("case1-margin6", "planning margin", (margin, mg_set, mg_prov)),
+           ("case3", "Case 3", (case3, c3_set, c3_prov)),
+           ("case3-hardover", "Case 3 hard-over", (hardover, ho_set, ho_prov)))])
 
 # %% [markdown]
 # ## 1. How often (35) is met
@@ -144,17 +127,10 @@ print(
 # The success rate is the fraction of runs whose stop reason is
 # `taem_reached`, that is, which reach a sample inside (35) before any other
 # stop. Its 95 % interval is the Wilson score interval; the Clopper–Pearson
-# (exact) interval is printed beside it.
+# (exact) interval is given beside it.
 
 # %% tags=["nbval-check-output"]
-for label, rows in (("on-line feedback", online), ("off-line-plan baseline", offline)):
-    if not rows:
-        print(f"{label}: no runs stored")
-        continue
-    s = st.success(rows)
-    cp = s["clopper_pearson"]
-    print(f"{label}: {ci(s)}; Clopper-Pearson {100 * cp[0]:.1f}-{100 * cp[1]:.1f} %")
-    print("   stop reasons:", st.stop_reasons(rows))
+outcomes({"on-line feedback": online, "off-line-plan baseline": offline})
 
 # %% [markdown]
 # ### The paper's uncertainty classes only
@@ -172,34 +148,31 @@ for label, rows in (("on-line feedback", online), ("off-line-plan baseline", off
 
 # %% tags=["nbval-check-output"]
 ps = st.success(paper_mc)
-cp = ps["clopper_pearson"]
-print(
-    f"paper dispersion: {ci(ps)}; Clopper-Pearson {100 * cp[0]:.1f}-{100 * cp[1]:.1f} %"
-)
-print("   stop reasons:", st.stop_reasons(paper_mc))
+outcomes({"paper dispersion": paper_mc})
+
+# %% tags=["nbval-check-output"]
 te = st.terminal_errors(paper_mc, where="at_stop")
+tc = st.terminal_errors(paper_mc, where="at_h_f_crossing")
+cols = []
 for (k, unit), rk, dec in zip(
     st.TERMINAL_KEYS, ("h_ft", "V_ft_s", "gamma_deg"), (3, 4, 6)
 ):
     q, ref = st.quantiles(te[k]), REPORTED["terminal_error"][rk]
-    print(
-        f"|d{k.split('_')[0]}| ({unit}): min {np.min(te[k]):.{dec}f}, median"
-        f" {q['median']:.{dec}f}, max {q['max']:.{dec}f}; Table 1: {ref}; runs at or"
-        f" below Table 1: {int(np.sum(te[k] <= ref))} of {te[k].size}"
-    )
-tc = st.terminal_errors(paper_mc, where="at_h_f_crossing")
-print(
-    f"at the h_f crossing: max |dV| {np.max(tc['V_ftps']):.1e} ft/s, max |dgamma|"
-    f" {np.max(tc['gamma_deg']):.1e} deg"
-)
-print(
-    "flight time to (35):",
-    sorted({round(r["flight_time_s"], 3) for r in paper_mc}),
-    "s; re-solves per run:",
-    sorted({r["feedback_count"] for r in paper_mc}),
-)
-for q, m in st.path_margins(paper_mc).items():
-    print(f"worst {q} margin: {100 * m['worst']:+.2f} %")
+    cols.append([f"{np.min(te[k]):.{dec}f}", f"{q['median']:.{dec}f}",
+                 f"{q['max']:.{dec}f}", ref,
+                 f"{int(np.sum(te[k] <= ref))} of {te[k].size}",
+                 f"{np.max(tc[k]):.1e}"])
+what = ("min at the stop", "median at the stop", "max at the stop",
+        "Table 1 (one flight)", "runs at or below Table 1", "max at the h_f crossing")
+Table(["terminal error", *ERRORS], [[w, *c] for w, c in zip(what, zip(*cols))])
+
+# %% tags=["nbval-check-output"]
+Table(["flight time to (35), s", "re-solves per run",
+       *(f"worst {q} margin, %" for q in st.path_margins(paper_mc))],
+      [[", ".join(str(t) for t in sorted({round(r["flight_time_s"], 3)
+                                          for r in paper_mc})),
+        ", ".join(str(n) for n in sorted({r["feedback_count"] for r in paper_mc})),
+        *(f"{100 * m['worst']:+.2f}" for m in st.path_margins(paper_mc).values())]])
 
 # %% tags=["remove-input"]
 glue("paper_k", ps["k"], display=False)
@@ -253,22 +226,20 @@ glue("paper_cross_gamma", float(np.max(tc["gamma_deg"])), display=False)
 
 # %% tags=["nbval-check-output"]
 fails = st.classify_failures(online)
-print("failure classes:", st.failure_classes(fails, coarse=True))
-print("in detail:", st.failure_classes(fails))
+display(Table(["failure class", "runs"],
+              st.failure_classes(fails, coarse=True).items()))
+Table(["failure class in detail", "runs"], st.failure_classes(fails).items())
+
+# %% tags=["nbval-check-output"]
+rows = []
 for f in fails:
-    drv = ", ".join(f"{n} u={u:+.2f}" for n, u in f["drivers"])
     what = (
-        ",".join(
-            f["above_limit"]
-            if f["stop_reason"] == "path_violation"
-            else f["missed_bounds"]
-        )
-        or "-"
+        f["above_limit"] if f["stop_reason"] == "path_violation" else f["missed_bounds"]
     )
-    print(
-        f"run {f['index']:3d}  {f['stop_reason']:16s} t={f['flight_time_s']:6.1f} s "
-        f" {what:20s} failed re-solves {f['failed_solves']:2d}   {drv}"
-    )
+    rows.append([f["index"], f["stop_reason"], f"{f['flight_time_s']:.1f}",
+                 ",".join(what) or "-", f["failed_solves"],
+                 ", ".join(f"{n} u={u:+.2f}" for n, u in f["drivers"]) or "-"])
+Table(["run", "stop reason", "t, s", "exceeded", "failed re-solves", "drivers"], rows)
 
 # %% [markdown]
 # Mean unit draw $u$ of the main dispersions in each failure class (a
@@ -276,12 +247,13 @@ for f in fails:
 # class is made of runs drawn high in that dispersion):
 
 # %% tags=["nbval-check-output"]
-for label, rows in (("on-line", online), ("baseline", offline)):
-    cm = st.class_draw_means(rows)
+rows = []
+for label, runs in (("on-line", online), ("baseline", offline)):
+    cm = st.class_draw_means(runs)
     cols = [k for k in next(iter(cm.values())) if k != "n"]
-    print(f"{label + ':':32s} {'n':>3s} " + " ".join(f"{c[:10]:>10s}" for c in cols))
-    for key, d in cm.items():
-        print(f"  {key:30s} {d['n']:3d} " + " ".join(f"{d[c]:+10.2f}" for c in cols))
+    rows += [[label, key, d["n"], *(f"{d[c]:+.2f}" for c in cols)]
+             for key, d in cm.items()]
+Table(["campaign", "class", "runs", *cols], rows)
 
 # %% [markdown]
 # **What the failures have in common.** The issue asks that 100 % of the
@@ -354,50 +326,39 @@ for label, rows in (("on-line", online), ("baseline", offline)):
 # %% tags=["nbval-check-output"]
 base = [r for r in online if r["index"] < mg_set["runs"]]
 lift = {r["index"]: (1 + r["draw.density_bias"]) * r["draw.CL_scale"] for r in base}
-for label, rows in (
-    (
-        (
-            f"{100 * on_set.get('path_margin', 0.02):.0f} % margin (case1-online, runs"
-            f" 0-{len(base) - 1})"
-        ),
-        base,
-    ),
-    (f"{100 * mg_set['path_margin']:.0f} % margin (case1-margin6)", margin),
-):
-    print(f"{label}: {ci(st.success(rows))}")
-    print("   stop reasons:", st.stop_reasons(rows))
-print(
-    "stop reason with 2 % -> with 6 %   runs   (1 + density bias) x CL scale of those"
-    " runs: min / median / max"
-)
+outcomes({
+    (f"{100 * on_set.get('path_margin', 0.02):.0f} % margin (case1-online, runs"
+     f" 0-{len(base) - 1})"): base,
+    f"{100 * mg_set['path_margin']:.0f} % margin (case1-margin6)": margin,
+})
+
+# %% tags=["nbval-check-output"]
 b2, b6 = ({r["index"]: r["stop_reason"] for r in rows} for rows in (base, margin))
 moved = st.paired_stop_reasons(base, margin)
+rows = []
 for (a, b), n in moved.items():
     f = [lift[i] for i in b6 if b2[i] == a and b6[i] == b]
-    print(
-        f"   {a:16s} -> {b:16s} {n:3d}   {min(f):.3f} / {np.median(f):.3f} /"
-        f" {max(f):.3f}"
-    )
-over = {}
+    rows.append([a, b, n, f"{min(f):.3f}", f"{np.median(f):.3f}", f"{max(f):.3f}"])
+Table(["stop reason with 2 %", "with 6 %", "runs",
+       "(1 + density bias) x CL scale: min", "median", "max"], rows)
+
+# %% tags=["nbval-check-output"]
+over, rows = {}, []
 for q in ("load_factor", "heat_rate", "dynamic_pressure"):
     m2, m6 = st.path_margins(base)[q]["margins"], st.path_margins(margin)[q]["margins"]
     over[q] = (int(np.sum(m2 < 0)), int(np.sum(m6 < 0)))
-    print(
-        f"{q}: runs above the limit: {over[q][0]} -> {over[q][1]}; "
-        f"median margin {100 * np.median(m2):+.2f} % -> {100 * np.median(m6):+.2f} %"
-    )
+    rows.append([q, *over[q], *(f"{100 * np.median(m):+.2f}" for m in (m2, m6))])
+Table(["path quantity", "runs above the limit with 2 %", "with 6 %",
+       "median margin with 2 %, %", "with 6 %, %"], rows)
+
+# %% tags=["nbval-check-output"]
 f6 = {f["index"]: f for f in st.classify_failures(margin)}
 now_missed = [i for i in b6 if b2[i] == "path_violation" and b6[i] == "taem_missed"]
-print(
-    "former path violations that now miss (35) at h_f, by the bound missed:",
-    st.failure_classes([f6[i] for i in now_missed], coarse=True),
-)
-for i in (i for i in b6 if b6[i] == "path_violation"):
-    print(
-        f"   still a path violation with 6 %: run {i:2d} at t ="
-        f" {f6[i]['flight_time_s']:5.1f} s, above the limit:"
-        f" {','.join(f6[i]['above_limit'])}"
-    )
+display(Table(["former path violations now missing (35) at h_f, by class", "runs"],
+              st.failure_classes([f6[i] for i in now_missed], coarse=True).items()))
+Table(["still a path violation with 6 %: run", "t, s", "above the limit"],
+      [[i, f"{f6[i]['flight_time_s']:.1f}", ",".join(f6[i]["above_limit"])]
+       for i in b6 if b6[i] == "path_violation"])
 
 # %% tags=["remove-input"]
 pv = sum(n for (a, _), n in moved.items() if a == "path_violation")
@@ -490,14 +451,18 @@ show("draws", fcamp.draw_scatter_figure(online))
 # unchanged.
 
 # %% tags=["nbval-check-output"]
-for where in ("at_stop", "at_h_f_crossing"):
-    e = st.terminal_errors(online, where=where)
-    print(
-        where,
-        {k: {q: round(v, 3) for q, v in st.quantiles(a).items()} for k, a in e.items()},
-    )
-for q, m in st.path_margins(online).items():
-    print(f"worst {q} margin: {100 * m['worst']:+.2f} % (run {m['worst_index']})")
+rows = []
+for where, at in (("at_stop", "at the stop"),
+                  ("at_h_f_crossing", "at the h_f crossing")):
+    q = {k: st.quantiles(a) for k, a in st.terminal_errors(online, where=where).items()}
+    rows += [[f"{s} {at}", *(f"{q[k][s]:.3f}" for k, _ in st.TERMINAL_KEYS)]
+             for s in ("median", "p95", "max")]
+Table(["terminal error", *ERRORS], rows)
+
+# %% tags=["nbval-check-output"]
+Table(["path quantity", "worst margin, %", "run"],
+      [[q, f"{100 * m['worst']:+.2f}", m["worst_index"]]
+       for q, m in st.path_margins(online).items()])
 
 # %% [markdown]
 # The re-solve times ({numref}`fig-campaign-solve-times`) are wall times on a
@@ -508,10 +473,11 @@ for q, m in st.path_margins(online).items():
 
 # %%
 s = st.solve_times(online)
-print(f"per-run median re-solve: median over runs {np.nanmedian(s['median']):.3f} s; "
-      f"worst single re-solve {s['worst']:.2f} s (run {s['worst_index']})")
 show("solve_times", fcamp.solve_time_figure(online))
 show("terminal_errors", fcamp.terminal_error_figure(online))
+Table(["per-run median re-solve: median over runs, s", "worst single re-solve, s",
+       "run"],
+      [[f"{np.nanmedian(s['median']):.3f}", f"{s['worst']:.2f}", s["worst_index"]]])
 
 # %% [markdown]
 # ```{glue:figure} solve_times
@@ -547,22 +513,18 @@ show("terminal_errors", fcamp.terminal_error_figure(online))
 
 # %% tags=["nbval-check-output"]
 p = st.paired_outcomes(online, offline)
-print(
-    f"runs flown both ways: {p['n']}; both meet (35): {p['both']}; only on-line:"
-    f" {p['only_a']}; only baseline: {p['only_b']}; neither: {p['neither']}"
-)
-if offline:
-    print("baseline stop reasons:", st.stop_reasons(offline))
-    missed = [r for r in offline if r["stop_reason"] == "taem_missed"]
-    e = st.terminal_errors(missed, where="at_h_f_crossing", successes_only=False)
-    print(
-        f"baseline TAEM misses ({len(missed)}), errors at the h_f crossing:",
-        {
-            k: {q: round(v, 2) for q, v in st.quantiles(a).items()}
-            for k, a in e.items()
-            if k != "h_ft"
-        },
-    )
+display(Table(["runs flown both ways", "both meet (35)", "only on-line",
+               "only baseline", "neither"],
+              [[p[k] for k in ("n", "both", "only_a", "only_b", "neither")]]))
+missed = [r for r in offline if r["stop_reason"] == "taem_missed"]
+e = st.terminal_errors(missed, where="at_h_f_crossing", successes_only=False)
+q = {k: st.quantiles(e[k]) for k in ("V_ftps", "gamma_deg")}
+Table(["baseline stop reason", "runs",
+       *(f"|d{k.split('_')[0]}| {s} at h_f, {unit}"
+         for k, unit in st.TERMINAL_KEYS[1:] for s in ("median", "p95", "max"))],
+      [[reason, n, *((f"{q[k][s]:.2f}" for k in q for s in ("median", "p95", "max"))
+                     if reason == "taem_missed" else ["-"] * 6)]
+       for reason, n in st.stop_reasons(offline).items()])
 
 # %% [markdown]
 # {numref}`fig-campaign-outcomes` counts the stop reasons of both campaigns.
@@ -697,33 +659,27 @@ Table(["run", "stop reason", "(35)", "held at, deg", "held moment roll/pitch/yaw
 # %% tags=["nbval-check-output"]
 ref = hardover[0]
 failed = hardover[1:]
-print(
-    f"meet (35): {sum(bool(r['meets_taem_tolerance']) for r in failed)} of"
-    f" {len(failed)} hard-overs"
-)
+rows = [["meet (35)", ref["meets_taem_tolerance"],
+         f"{sum(bool(r['meets_taem_tolerance']) for r in failed)} of {len(failed)}"]]
 for k, unit in st.TERMINAL_KEYS:
     key = f"terminal_error.at_stop.{k}"
     dev = max(abs(r[key] - ref[key]) for r in failed)
-    print(
-        f"terminal {k.split('_')[0]} error: reference {ref[key]:.4f} {unit}, hard-overs"
-        f" within {dev:.0e} {unit} of it"
-    )
+    rows.append([f"terminal {k.split('_')[0]} error, {unit}", f"{ref[key]:.4f}",
+                 f"within {dev:.0e} of it"])
 for a in ("alpha", "beta", "sigma"):
     key = f"max_tracking_error_deg.{a}"
-    print(
-        f"max |{a} - {a}*| after 20 s: reference {ref[key]:.4f} deg, hard-overs"
-        f" {min(r[key] for r in failed):.4f}-{max(r[key] for r in failed):.4f} deg"
-    )
+    lo, hi = min(r[key] for r in failed), max(r[key] for r in failed)
+    rows.append([f"max |{a} - {a}*| after 20 s, deg", f"{ref[key]:.4f}",
+                 f"{lo:.4f}-{hi:.4f}"])
 rel = max(
     abs(
         ref[f"terminal_error.at_stop.{k}"] / case3[0][f"terminal_error.at_stop.{k}"] - 1
     )
     for k, _ in st.TERMINAL_KEYS
 )
-print(
-    "run 0 is Section 5's reference flight (flown at another commit): terminal errors"
-    f" agree to {rel:.0e} relative"
-)
+rows.append(["terminal errors against Section 5's run 0 (another commit), relative",
+             f"agree to {rel:.0e}", "-"])
+Table(["quantity", "reference (run 0)", f"{len(failed)} hard-overs"], rows)
 
 # %% tags=["nbval-check-output"]
 # the numbers the text below quotes, from the store
@@ -772,11 +728,15 @@ ho["updates"] = (
 )
 for k, v in ho.items():
     glue(f"ho_{k}", v, display=False)
-print(
-    ", ".join(
-        f"{k}: {v}" if isinstance(v, str) else f"{k} {v:.4g}" for k, v in ho.items()
-    )
-)
+UNITS = {"cancel": "x the held moment", "rudder_extra": "%",
+         "rudder_yaw": "% of the others' yaw capacity",
+         "rudder_sat": "% of the samples",
+         "reach": "x the demand", "trim": "x the demand", "track_rel": "%",
+         "dev_h": "ft", "dev_V": "ft/s", "dev_gamma": "deg", "track": "deg"}
+Table(["quoted number", "value", "unit"],
+      [[k, v if isinstance(v, str) else f"{v:.4g}",
+        next((u for p, u in UNITS.items() if k.startswith(p)), "-")]
+       for k, v in ho.items()])
 
 # %%
 show("hardover", fcamp.hardover_figure(hardover))
@@ -882,7 +842,5 @@ show("hardover", fcamp.hardover_figure(hardover))
 
 # %%
 tt = st.column(online, "task_time_s")
-print(
-    f"on-line per-run wall time on the loaded machine: median {np.nanmedian(tt):.0f} s,"
-    f" max {np.nanmax(tt):.0f} s"
-)
+Table(["on-line per-run wall time on the loaded machine: median, s", "max, s"],
+      [[f"{np.nanmedian(tt):.0f}", f"{np.nanmax(tt):.0f}"]])
