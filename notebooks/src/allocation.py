@@ -70,14 +70,12 @@ show("pitch", fa.draw_allocation_sweep(pitch))
 # ```
 
 # %% tags=["nbval-check-output"]
-print(
-    f"reach {pitch['reach']:.4g} ft*lbf (pitch axis alone:"
-    f" {pitch['reach_uncoupled']:.4g}); statuses:",
-    {s: pitch['status'].count(s) for s in sorted(set(pitch['status']))},
-)
-print(
-    "active set vs cvxpy, max |difference| < 1e-6 rad:", pitch["max_difference"] < 1e-6
-)
+statuses = sorted(set(pitch["status"]))
+Table(["reach, ft*lbf", "pitch axis alone, ft*lbf",
+       *(f"{s}, sweep points" for s in statuses),
+       "active set vs cvxpy, max |difference| < 1e-6 rad"],
+      [[f"{pitch['reach']:.4g}", f"{pitch['reach_uncoupled']:.4g}",
+        *(pitch["status"].count(s) for s in statuses), pitch["max_difference"] < 1e-6]])
 
 # %% [markdown]
 # ## Roll with the right outboard elevon lost
@@ -86,7 +84,7 @@ print(
 # reconfiguration the paper motivates (Sect. 1). The reach shrinks. Roll
 # is where the coupling matters: the elevons that roll also yaw (and the
 # rudders that yaw also roll), so the coupled reach lies well below the sum
-# of what each surface gives on the roll axis alone, printed beside it
+# of what each surface gives on the roll axis alone, given beside it
 # ({numref}`fig-allocation-roll-reo-lost`).
 
 # %%
@@ -106,31 +104,19 @@ show("roll_failed",
 # ```
 
 # %% tags=["nbval-check-output"]
-print(
-    f"roll reach: all surfaces {roll['reach']:.4g}, REO lost {roll_failed['reach']:.4g}"
-    f" ft*lbf (roll axis alone: {roll['reach_uncoupled']:.4g},"
-    f" {roll_failed['reach_uncoupled']:.4g})"
-)
-print(
-    "below the reach all met:",
-    all(
-        s == "ATTAINED"
-        for s, m in zip(roll_failed["status"], roll_failed["moment"])
-        if m < 0.99 * roll_failed["reach"]
-    ),
-    "| above it all saturated:",
-    all(
-        s == "SATURATED"
-        for s, m in zip(roll_failed["status"], roll_failed["moment"])
-        if m > 1.01 * roll_failed["reach"]
-    ),
-)
-print("REO stays at 0:", bool(np.all(roll_failed["delta_as"][:, 1] == 0.0)))
-print(
-    "agreement < 1e-6 rad:",
-    roll["max_difference"] < 1e-6,
-    roll_failed["max_difference"] < 1e-6,
-)
+status = list(zip(roll_failed["status"], roll_failed["moment"]))
+lost = [
+    all(s == "ATTAINED" for s, m in status if m < 0.99 * roll_failed["reach"]),
+    all(s == "SATURATED" for s, m in status if m > 1.01 * roll_failed["reach"]),
+    bool(np.all(roll_failed["delta_as"][:, 1] == 0.0)),
+]
+Table(["surfaces", "roll reach, ft*lbf", "roll axis alone, ft*lbf",
+       "below the reach all met", "above it all saturated", "REO stays at 0",
+       "active set vs cvxpy < 1e-6 rad"],
+      [[name, f"{d['reach']:.4g}", f"{d['reach_uncoupled']:.4g}", *checks,
+        d["max_difference"] < 1e-6]
+       for name, d, checks in (("all", roll, ["-"] * 3),
+                               ("REO lost", roll_failed, lost))])
 
 # %% [markdown]
 # ## Yaw with the left rudder stuck at +10°
@@ -156,15 +142,11 @@ show("yaw_stuck",
 # ```
 
 # %% tags=["nbval-check-output"]
-print(
-    f"yaw reach {yaw_stuck['reach']:.4g} ft*lbf (yaw axis alone:"
-    f" {yaw_stuck['reach_uncoupled']:.4g})"
-)
-print(
-    "LR held at 10 deg:",
-    bool(np.allclose(np.rad2deg(yaw_stuck["delta_as"][:, 7]), 10.0)),
-)
-print("agreement < 1e-6 rad:", yaw_stuck["max_difference"] < 1e-6)
+Table(["yaw reach, ft*lbf", "yaw axis alone, ft*lbf", "LR held at 10 deg",
+       "active set vs cvxpy < 1e-6 rad"],
+      [[f"{yaw_stuck['reach']:.4g}", f"{yaw_stuck['reach_uncoupled']:.4g}",
+        bool(np.allclose(np.rad2deg(yaw_stuck["delta_as"][:, 7]), 10.0)),
+        yaw_stuck["max_difference"] < 1e-6]])
 
 # %% [markdown]
 # The three sweeps side by side: the reach with the coupling, against the sum of
