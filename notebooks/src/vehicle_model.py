@@ -71,10 +71,9 @@ show("aero", fm.draw_aero(aero))
 # ```
 
 # %% tags=["nbval-check-output"]
-print(
-    f"max L/D = {aero['max_L_over_D']:.4f} at alpha = {aero['alpha_max_LD_deg']:.1f}"
-    f" deg (Mach dependence: {aero['mach_dependent']})"
-)
+Table(["max L/D", "at alpha, deg", "Mach dependence"],
+      [[f"{aero['max_L_over_D']:.4f}", f"{aero['alpha_max_LD_deg']:.1f}",
+        aero["mach_dependent"]]])
 
 # %% [markdown]
 # ## Path-constraint limits
@@ -116,4 +115,4 @@ show("glide", fm.draw_glide(glide))
 display(Table(["path quantity", "max along the glide", "limit"],
               [[name, f"{vals.max():.3f}", f"{lim:g}"]
                for name, (vals, lim) in glide["constraints"].items()]))
-print("stopped:", glide["stopped"], f"at t = {glide['t'][-1]:.1f} s")
+Table(["glide stopped by", "at t, s"], [[glide["stopped"], f"{glide['t'][-1]:.1f}"]])
