@@ -39,10 +39,8 @@ def show(key, fig):
 
 # %% tags=["nbval-check-output"]
 x0 = G.augmented_initial_state(vehicle=vehicle)
-print(
-    f"initial attitude: alpha0 = {np.rad2deg(x0[6]):.1f} deg, sigma0 ="
-    f" {np.rad2deg(x0[7]):.1f} deg"
-)
+display(Table(["initial attitude: alpha0, deg", "sigma0, deg"],
+              [[f"{np.rad2deg(x0[6]):.1f}", f"{np.rad2deg(x0[7]):.1f}"]]))
 Table(["TAEM interface", "status", "t_f, s", "final latitude, deg",
        "final longitude, deg", "mesh converged"],
       [[name, sol.status, f"{sol.tf:.1f}", f"{np.rad2deg(sol.xf[2]):.2f}",
