@@ -114,11 +114,14 @@ Table(["point", "t, s", "h, ft", "V, ft/s", "qbar, psf", "alpha, deg", "sigma, d
 # attitude problem.
 
 # %% tags=["nbval-check-output"]
+rows = []
 for label in lin.TRIM_LABELS:
     P = study.plants[label]
     A = np.asarray(P.A)
-    print(label, "poles:", np.round(np.abs(P.poles()), 6).tolist(),
-          " R block row 2:", np.round(A[1, 3:], 3).tolist())
+    poles = np.round(np.abs(P.poles()), 6).tolist()
+    rows.append([label, ", ".join(str(x) for x in poles),
+                 ", ".join(str(x) for x in np.round(A[1, 3:], 3).tolist())])
+Table(["point", "pole magnitudes, rad/s", "R block row 2 (A[1, 3:])"], rows)
 
 # %% [markdown]
 # ## Classical margins of the baselines
