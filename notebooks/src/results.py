@@ -51,7 +51,7 @@
 # %% tags=["hide-input"]
 import numpy as np
 import matplotlib.pyplot as plt
-from IPython.display import Markdown
+from IPython.display import Markdown, display
 from myst_nb import glue
 
 from rlv_igc.figures import Table
@@ -148,29 +148,19 @@ rows = fc.table1(flights)
 Markdown(fc.table1_markdown(rows))
 
 # %% tags=["nbval-check-output"]
-for r in rows:
-    if r["source"] == "ours":
-        print(
-            f"{r['flight']}: updates {r['feedback_count']}; at the stop |dh|"
-            f" {r['h_ft']:.0f} ft, |dV| {r['V_ftps']:.1f} ft/s, |dgamma|"
-            f" {r['gamma_deg']:.3f} deg; at h_f: |dV| < 0.01 ft/s:"
-            f" {r['V_ftps_at_hf'] < 0.01}, |dgamma| < 0.001 deg:"
-            f" {r['gamma_deg_at_hf'] < 0.001}"
-        )
-    else:
-        given = {
-            k: r[k]
-            for k in (
-                "feedback_count",
-                "mean_update_s",
-                "max_update_s",
-                "h_ft",
-                "V_ftps",
-                "gamma_deg",
-            )
-            if r[k] is not None
-        }
-        print(f"{r['flight']}: {given}")
+display(Table(["flight", "updates", "|dh| at the stop, ft", "|dV| at the stop, ft/s",
+               "|dgamma| at the stop, deg", "|dV| at h_f < 0.01 ft/s",
+               "|dgamma| at h_f < 0.001 deg"],
+              [[r["flight"], r["feedback_count"], f"{r['h_ft']:.0f}",
+                f"{r['V_ftps']:.1f}", f"{r['gamma_deg']:.3f}",
+                r["V_ftps_at_hf"] < 0.01, r["gamma_deg_at_hf"] < 0.001]
+               for r in rows if r["source"] == "ours"]))
+PAPER_KEYS = {"feedback_count": "updates", "mean_update_s": "mean update, s",
+              "max_update_s": "max update, s", "h_ft": "|dh|, ft",
+              "V_ftps": "|dV|, ft/s", "gamma_deg": "|dgamma|, deg"}
+Table(["flight (as reported)", *PAPER_KEYS.values()],
+      [[r["flight"], *("-" if r[k] is None else r[k] for k in PAPER_KEYS)]
+       for r in rows if r["source"] != "ours"])
 
 # %% tags=["remove-cell"]
 s1, s2 = flights["case1/+0.3"].meta["summary"], flights["case2/+0.3"].meta["summary"]
@@ -370,14 +360,15 @@ num(
 )
 
 # %% tags=["nbval-check-output"]
+rows = []
 for name, h in flights.items():
     s = h.meta["summary"]
     m, lim = s["path_max"], s["path_limits"]
-    print(
-        f"{name}: max heat rate {m['heat_rate']:.1f} / {lim['heat_rate']:g} Btu/ft^2/s,"
-        f" max q {m['dynamic_pressure']:.1f} / {lim['dynamic_pressure']:g} lbf/ft^2,"
-        f" max n {m['load_factor']:.2f} / {lim['load_factor']:g} g"
-    )
+    rows.append([name, f"{m['heat_rate']:.1f}", f"{lim['heat_rate']:g}",
+                 f"{m['dynamic_pressure']:.1f}", f"{lim['dynamic_pressure']:g}",
+                 f"{m['load_factor']:.2f}", f"{lim['load_factor']:g}"])
+Table(["flight", "max heat rate, Btu/ft^2/s", "limit, Btu/ft^2/s", "max q, lbf/ft^2",
+       "limit, lbf/ft^2", "max n, g", "limit, g"], rows)
 
 # %% [markdown]
 # ```{glue:figure} fig4
