@@ -18,7 +18,7 @@
 #
 # The printed formulas of (15) and of (41)–(48) are damaged by OCR. Every reconstruction
 # is listed in `book/errata.md`, section *Lemma 2 and Theorem 1*; the essentials are
-# repeated below. Cells tagged `nbval-check-output` print rounded, deterministic numbers
+# repeated below. Cells tagged `nbval-check-output` show rounded, deterministic numbers
 # that the test suite compares.
 
 # %% tags=["hide-input"]
@@ -26,6 +26,7 @@ import math
 import numpy as np
 import matplotlib
 import matplotlib.pyplot as plt
+from IPython.display import display
 from myst_nb import glue
 
 from rlv_igc.vehicle import load_vehicle
@@ -56,10 +57,9 @@ def show(key, data):
 # $V^{1-a}(t)=V_0^{1-a}-c(1-a)t$.
 
 # %% tags=["nbval-check-output"]
-print(
-    theory.lemma1_time_bound(4.0, 1.0, 0.5),
-    round(theory.lemma1_time_bound(3.0, 0.7, 0.6), 6),
-)
+Table(["V0", "c, V^(1-a)/s", "a", "Lemma 1 bound T, s"],
+      [[4.0, 1.0, 0.5, theory.lemma1_time_bound(4.0, 1.0, 0.5)],
+       [3.0, 0.7, 0.6, round(theory.lemma1_time_bound(3.0, 0.7, 0.6), 6)]])
 
 # %% [markdown]
 # ## Lemma 2: the reconstructed conditions (15)
@@ -89,13 +89,17 @@ print(
 # %% tags=["nbval-check-output"]
 d2_pure = theory.paper_observer_delta2(load_vehicle().inertia, 0.0)["delta2"]
 r = theory.check_lemma2(*K_OBS, 0.0, d2_pure)
-print("paper observer gains, delta1 = 0, delta2 = %.3e" % d2_pure)
-print({k: round(v, 5) for k, v in r.bounds.items()})
-print(r.conditions, "satisfied:", r.satisfied, "certificate:", r.certificate)
 r0 = theory.check_lemma2(*K_OBS)
-print(
-    "delta = 0: k4 needs >", round(r0.bounds["k4_Omega"], 5), "; printed k4 =", obs.k4
-)
+display(Table(["paper observer gains: delta1, 1/s", "delta2, rad/s^3",
+               *(f"{k} condition" for k in r.conditions), "(15) satisfied",
+               "certificate"],
+              [[0, f"{d2:.3e}" if d2 else 0, *c.conditions.values(), c.satisfied,
+                c.certificate] for d2, c in ((d2_pure, r), (0, r0))]))
+Table(["bound of (15)", f"delta2 = {d2_pure:.3e} rad/s^3", "delta = 0",
+       "printed gain (Sect. 4)"],
+      [[k, round(v, 5), round(r0.bounds[k], 5),
+        f"{k[:2]} = {getattr(obs, k[:2])}" if k[0] == "k" else "-"]
+       for k, v in r.bounds.items()])
 
 # %% [markdown]
 # The paper's observer gains fail the $k_4$ condition **even without disturbance**: at $\delta=0$
@@ -108,7 +112,10 @@ print(
 G, D = LEMMA2_DEMO_GAINS, LEMMA2_DEMO_DELTA
 rg = theory.check_lemma2(*G, *D)
 g1, g2 = theory.lemma2_decay(*G, *D)
-print(rg.satisfied, rg.certificate, round(g1, 5), round(g2, 5))
+Table(["gains k1..k4", "delta1, 1/s", "delta2, rad/s^3", "(15) satisfied",
+       "certificate", "gamma1, V^(1/2)/s", "gamma2, 1/s"],
+      [[", ".join(str(k) for k in G), *D, rg.satisfied, rg.certificate,
+        round(g1, 5), round(g2, 5)]])
 
 # %% [markdown]
 # ### Sampled verification of Lemma 2
@@ -121,17 +128,15 @@ print(rg.satisfied, rg.certificate, round(g1, 5), round(g2, 5))
 
 # %% tags=["nbval-check-output"]
 rng = np.random.default_rng(SEED)
+rows = []
 for g, d in [(G, D), (K_OBS, (0.0, d2_pure)), ((1.0, 1.0, 0.2, 4.0), (0.0, 1.0))]:
     s = lyapunov.verify_lemma2_samples(rng, *g, *d, n=100_000)
-    print(
-        g,
-        tuple(float("%.3g" % v) for v in d),
-        s["V_positive"],
-        s["worst_below_bound"],
-        s["n_worst_positive"] > 0,
-        "max worst Vdot/sqrt(V) < 0:",
-        s["max_worst_over_sqrtV"] < 0,
-    )
+    rows.append([", ".join(str(k) for k in g), *(float("%.3g" % v) for v in d),
+                 s["V_positive"], s["worst_below_bound"], s["n_worst_positive"] > 0,
+                 s["max_worst_over_sqrtV"] < 0])
+Table(["gains k1..k4", "delta1, 1/s", "delta2, rad/s^3", "V > 0",
+       "worst Vdot <= bound", "some worst Vdot > 0", "max worst Vdot/sqrt(V) < 0"],
+      rows)
 
 # %% [markdown]
 # For the paper's gains the Moreno–Osorio $V$ still decreases on every sample: (15) is
@@ -173,13 +178,11 @@ k1, k2, p = 0.01, 1.0, 0.55
 t = theory.check_theorem1(k1, k2, p)
 ok = lyapunov.verify_theorem1_samples(rng, k1, k2, p, n=100_000)
 bad = lyapunov.verify_theorem1_samples(rng, k1, k2, p, n=100_000, c=t.c_eq48_printed)
-print(
-    ok["V_positive"],
-    ok["below_eq42"],
-    round(ok["tightness_eq42"], 6),
-    ok["n_violations"],
-)
-print("printed (48) constant: counter-examples found:", bad["n_violations"] > 0)
+Table(["constant c tested", "V > 0", "Vdot <= (42)", "tightness of (42)",
+       "violations of Vdot <= -c V^a", "counter-examples found"],
+      [[name, d["V_positive"], d["below_eq42"], round(d["tightness_eq42"], 6),
+        d["n_violations"], d["n_violations"] > 0]
+       for name, d in (("proved c", ok), ("printed (48)", bad))])
 
 # %% [markdown]
 # ## Applied to Sect. 4: the admissible region of the observer gains
@@ -236,9 +239,12 @@ show("admissible", region)
 # ```
 
 # %% tags=["nbval-check-output"]
-print("paper gains admissible anywhere:", bool(region["paper"]["satisfied"].any()),
-      "| repaired k4 = %.4f admissible at the dD point:" % region["gains_repaired"][3],
-      bool(region["repaired"]["satisfied"][0, 0]))
+Table(["observer gains", "k4", "admissible anywhere", "admissible at the dD point"],
+      [["paper", obs.k4, bool(region["paper"]["satisfied"].any()),
+        bool(region["paper"]["satisfied"][0, 0])],
+       ["repaired", "%.4f" % region["gains_repaired"][3],
+        bool(region["repaired"]["satisfied"].any()),
+        bool(region["repaired"]["satisfied"][0, 0])]])
 
 # %% [markdown]
 # Although uncertified, the paper's observer gains do make the error system (27) converge in
@@ -249,18 +255,11 @@ x1, x2 = lyapunov.sample_states(np.random.default_rng(SEED), 6, log10_range=(-3,
 sim = lyapunov.simulate_lemma2(
     x1, x2, *K_OBS, 0.0, d2_pure, disturbance="worst_V", h=1e-2, t_final=80.0
 )
-print(
-    "all settled:",
-    bool(np.all(np.isfinite(sim.t_settle))),
-    "| settling times (s):",
-    np.round(sim.t_settle, 1),
-)
-print(
-    "Lemma 1 bound available:",
-    bool(
-        np.all(np.isfinite(lyapunov.lemma2_time_bound(x1, x2, *K_OBS, 0.0, d2_pure)[0]))
-    ),
-)
+Table(["all settled", "settling times, s", "Lemma 1 bound available"],
+      [[bool(np.all(np.isfinite(sim.t_settle))),
+        ", ".join(f"{t:.1f}" for t in sim.t_settle),
+        bool(np.all(np.isfinite(
+            lyapunov.lemma2_time_bound(x1, x2, *K_OBS, 0.0, d2_pure)[0])))]])
 
 # %% [markdown]
 # ## Simulations: finite time, V and V̇ along trajectories, measured time vs bound
@@ -293,23 +292,13 @@ show("traces", traces)
 # ```
 
 # %% tags=["nbval-check-output"]
-print(
-    "Lemma 2: V non-increasing:",
-    bool(
-        np.all(
-            np.diff(traces["lemma2"]["V"], axis=0)
-            <= 1e-12 * traces["lemma2"]["V"][:-1] + 1e-30
-        )
-    ),
-    "| all settled:",
-    bool(np.all(np.isfinite(traces["lemma2"]["t_settle"]))),
-)
-print(
-    "Theorem 1: V non-increasing:",
-    bool(np.all(np.diff(traces["theorem1"]["V"], axis=0) <= 0)),
-    "| all settled:",
-    bool(np.all(np.isfinite(traces["theorem1"]["t_settle"]))),
-)
+lem2, thm1 = traces["lemma2"], traces["theorem1"]
+Table(["system", "V non-increasing", "all settled"],
+      [["Lemma 2",
+        bool(np.all(np.diff(lem2["V"], axis=0) <= 1e-12 * lem2["V"][:-1] + 1e-30)),
+        bool(np.all(np.isfinite(lem2["t_settle"])))],
+       ["Theorem 1", bool(np.all(np.diff(thm1["V"], axis=0) <= 0)),
+        bool(np.all(np.isfinite(thm1["t_settle"])))]])
 
 # %% [markdown]
 # {numref}`fig-theory-settling` sets the measured settling times against the
@@ -334,21 +323,13 @@ show("settling", st)
 
 # %% tags=["nbval-check-output"]
 l2, t1 = st["lemma2"], st["theorem1"]
-print(
-    "Lemma 2: all below Lemma 1 bound:",
-    bool(np.all(l2["measured"] <= l2["bound"])),
-    "| below sharp bound:",
-    bool(np.all(l2["measured"] <= l2["bound_sharp"])),
-    "| max measured/bound: %.1e" % np.max(l2["measured"] / l2["bound"]),
-)
-print(
-    "Theorem 1: all below bound (proved c):",
-    bool(np.all(t1["measured"] <= t1["bound"])),
-    "| below bound (best c):",
-    bool(np.all(t1["measured"] <= t1["bound_best"])),
-    "| max measured/bound: %.2f, /best: %.2f" %
-    (np.max(t1["measured"] / t1["bound"]), np.max(t1["measured"] / t1["bound_best"])),
-)
+Table(["system", "bound", "all measured below the bound", "max measured / bound"],
+      [[system, name, bool(np.all(d["measured"] <= d[key])),
+        fmt % np.max(d["measured"] / d[key])]
+       for system, d, fmt, bounds in (
+           ("Lemma 2", l2, "%.1e", (("Lemma 1", "bound"), ("sharp", "bound_sharp"))),
+           ("Theorem 1", t1, "%.2f", (("proved c", "bound"), ("best c", "bound_best"))))
+       for name, key in bounds])
 
 # %% [markdown]
 # ## Remark 3: smoothness is lost at p = 1/2
@@ -378,14 +359,12 @@ show("remark3", rm)
 # ```
 
 # %% tags=["nbval-check-output"]
-print(
-    "slope p=1/2: %.2f   slope p=0.8: %.1f   (2p-1 = 0.6)" %
-    (abs(rm["slope_p05"]), rm["slope_p08"])
-)
-print(
-    "jump of x2_dot across 0 at eps=1e-9: p=1/2: %.3f, p=0.8: %.1e" %
-    (lyapunov.remark3_jump(1.0, 0.5, 1e-9), lyapunov.remark3_jump(1.0, 0.8, 1e-9))
-)
+Table(["p", "slope of the largest change against h", "2p-1",
+       "jump of x2_dot across 0 at eps=1e-9"],
+      [["1/2", "%.2f" % abs(rm["slope_p05"]), 0,
+        "%.3f" % lyapunov.remark3_jump(1.0, 0.5, 1e-9)],
+       ["0.8", "%.1f" % rm["slope_p08"], 0.6,
+        "%.1e" % lyapunov.remark3_jump(1.0, 0.8, 1e-9)]])
 
 # %% [markdown]
 # ## The controller gains and Theorem 1
