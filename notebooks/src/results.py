@@ -323,7 +323,7 @@ Table(["flight", "max |alpha error| after 20 s, deg", "beta, deg", "sigma, deg"]
 # **Paper's Fig. 3: attitude tracking errors (a)–(c) and body-rate tracking
 # errors (d)–(f)**, Case 1, $1.3I$ (one flight, so that no curve hides
 # another; Case 2 is identical until $t_r$, and the maxima of all four
-# flights are printed above). The errors are largest during the first
+# flights are in the table above). The errors are largest during the first
 # {glue:text}`t_split:g` s, while the bank angle is modulated hard to hold
 # the heat-rate and dynamic-pressure limits: up to
 # {glue:text}`err_att_early:.3f`° in attitude and
