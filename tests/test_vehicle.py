@@ -104,7 +104,7 @@ def test_moment_model_bad_B():
 def test_every_expected_field_is_loaded():
     # every numeric field of the schema but the alternative to the weight (mass.mass) and the
     # actuators' (the shipped vehicle has ideal surfaces)
-    actuator = {k for k in EXPECTED_UNITS if k.startswith("actuator.")}
+    actuator = {k for k in EXPECTED_UNITS if k.startswith(("actuator.", "rcs."))}    # and no jets
     assert actuator and set(EXPECTED_UNITS) - {"mass.mass"} - actuator <= set(VEH.sources)
 
 

@@ -2,7 +2,8 @@
 
 ``two_stage`` the common API and result type, ``active_set`` the fast
 numba SLS solver, ``cvxpy_reference`` the cvxpy reference, ``attainable``
-the reach along a direction (an LP, cross-axis coupling included).
+the reach along a direction (an LP, cross-axis coupling included), ``jets`` the
+reaction-control jets as extra columns (beyond the paper).
 """
 
 from rlv_igc.allocation.two_stage import (
@@ -18,6 +19,7 @@ from rlv_igc.allocation.cvxpy_reference import (
     solve_two_stage, CLARABEL_SETTINGS, RETRY_SETTINGS, PIN_DUAL,
 )
 from rlv_igc.allocation.attainable import attainable_moment
+from rlv_igc.allocation.jets import augment_with_jets, jet_rates
 from rlv_igc.allocation.sweeps import allocation_sweep_data, NAMED_SWEEPS, named_sweep
 
 __all__ = [
@@ -27,4 +29,5 @@ __all__ = [
     "STATUS_OPTIMAL", "STATUS_MAX_ITER", "ERR_NONE", "ERR_NONFINITE", "ERR_ORDER",
     "solve_two_stage", "CLARABEL_SETTINGS", "RETRY_SETTINGS", "PIN_DUAL",
     "allocation_sweep_data", "NAMED_SWEEPS", "named_sweep", "attainable_moment",
+    "augment_with_jets", "jet_rates",
 ]

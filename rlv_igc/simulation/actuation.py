@@ -19,7 +19,7 @@ Examples
 
 import numpy as np
 
-__all__ = ["actuator_summary", "RATE_LIMITED_RTOL"]
+__all__ = ["actuator_summary", "rcs_summary", "RATE_LIMITED_RTOL"]
 
 #: A sample counts as rate-limited when its peak rate is within this fraction of the limit.
 RATE_LIMITED_RTOL = 1e-9
@@ -84,4 +84,74 @@ def actuator_summary(vehicle, delta_cmd, delta, delta_rate, dt):
                    peak_rate_deg_s=_deg(peak), time_rate_limited_s=[float(c * dt) for c in limited],
                    time_allocation_rate_limited_s=[float(c * dt) for c in boxed])
     out["max_position_error_deg"] = _deg(np.abs(d - d_cmd).max(axis=0)) if n else [0.0] * 8
+    return out
+
+
+def rcs_summary(vehicle, t, x, M_rcs, dt):
+    """The ``rcs`` block of a flight's summary: what the jets did (beyond the paper).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The nominal vehicle (its ``rcs``, whose hand-overs the allocator
+        applies at its own q̄ and Mach).
+    t : ndarray, shape (n,)
+        Sample times, s.
+    x : ndarray, shape (n, 12)
+        Truth state at every sample (the hand-over times use its q̄ and Mach).
+    M_rcs : ndarray, shape (n, 3)
+        The jets' torque held over each sample, ft*lbf.
+    dt : float
+        Sample period, s.
+
+    Returns
+    -------
+    dict
+        Per axis (roll, pitch, yaw), lists of 3: ``torque_limit_ftlbf``,
+        ``qbar_handover_psf``, ``mach_handover``, ``weight``;
+        ``peak_torque_ftlbf`` (largest ``|M_rcs|``), ``time_used_s``
+        (samples with ``|M_rcs| > 1e-6 T`` times ``dt``), ``first_used_s``,
+        ``last_used_s`` (None if never), ``time_at_limit_s`` (samples at
+        ``|M_rcs| >= (1 - 1e-9) T``), ``handover_s`` (the first sample from
+        which the axis' jets are no longer available; 0 when they never
+        were, None when they stay available), ``impulse_ftlbfs`` (the sum of
+        ``|M_rcs| dt``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rlv_igc.vehicle import load_rcs, load_vehicle
+    >>> v = load_vehicle().replace(rcs=load_rcs()[0])
+    >>> x = np.tile(np.r_[260000.0, 0, 0, 20000.0, 0, 0, 0.7, 0, 0, 0, 0, 0], (3, 1))
+    >>> x[1:, 0] = 240000.0, 200000.0                       # qbar 8.6, 19.9, 107 psf
+    >>> m = np.array([[1e4, 0, 0], [0, 0, 0], [0, 0, 0]])
+    >>> s = rcs_summary(v, np.array([0.0, 0.005, 0.01]), x, m, 0.005)
+    >>> s["peak_torque_ftlbf"], s["time_used_s"][0], s["handover_s"]
+    ([10000.0, 0.0, 0.0], 0.005, [0.005, 0.01, None])
+    """
+    jets = vehicle.rcs
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float).reshape(-1, 12)
+    m = np.abs(np.asarray(M_rcs, dtype=float).reshape(-1, 3))
+    T = np.asarray(jets.torque_limit, dtype=float)
+    atm = vehicle.atmosphere
+    qbar = 0.5 * atm.density(x[:, 0]) * x[:, 3] ** 2
+    mach = atm.mach(x[:, 0], x[:, 3])
+    on = np.array([jets.available(q, M) for q, M in zip(qbar, mach)]).reshape(-1, 3)
+    used = m > 1e-6 * T
+    out = {"torque_limit_ftlbf": T.tolist(), "qbar_handover_psf": jets.qbar_handover.tolist(),
+           "mach_handover": jets.mach_handover.tolist(), "weight": jets.weight.tolist(),
+           "peak_torque_ftlbf": [float(v) for v in (m.max(axis=0) if m.size else np.zeros(3))],
+           "time_used_s": [float(c * dt) for c in used.sum(axis=0)],
+           "time_at_limit_s": [float(c * dt) for c in (m >= (1 - 1e-9) * T).sum(axis=0)],
+           "impulse_ftlbfs": [float(v) for v in m.sum(axis=0) * dt]}
+    first, last, hand = [], [], []
+    for i in range(3):
+        k = np.flatnonzero(used[:, i])
+        first.append(float(t[k[0]]) if k.size else None)
+        last.append(float(t[k[-1]]) if k.size else None)
+        k_on = np.flatnonzero(on[:, i])         # off for good after the last sample it is on
+        hand.append(None if on.shape[0] and on[-1, i] else
+                    (float(t[k_on[-1] + 1]) if k_on.size else 0.0))
+    out.update(first_used_s=first, last_used_s=last, handover_s=hand)
     return out

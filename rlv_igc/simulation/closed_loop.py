@@ -567,7 +567,7 @@ def fly(case, *, offline=None, progress=None, kernel_backend="compiled"):
 
 def _history(case, raw, taem, stop, message, start, t_update, solve_time, solve_ok, jump_a, jump_s,
              failed_total, limits, retargeted, reached_at=None):
-    from rlv_igc.simulation.actuation import actuator_summary
+    from rlv_igc.simulation.actuation import actuator_summary, rcs_summary
     from rlv_igc.simulation.fastloop import RECORD_SLICES
 
     every = case.record_every
@@ -616,6 +616,8 @@ def _history(case, raw, taem, stop, message, start, t_update, solve_time, solve_
         summary["max_deflection_deg"] = float(np.rad2deg(np.max(np.abs(R["delta"]))))
         summary["actuator"] = actuator_summary(case.plant_vehicle, R["delta_cmd"], R["delta"],
                                                R["delta_rate"], case.dt)      # issue 19
+        if case.vehicle.rcs is not None:        # the jets (beyond the paper): only when flown
+            summary["rcs"] = rcs_summary(case.vehicle, t, x, R["M_rcs"], case.dt)
         summary["max_command_jump_deg"] = {
             "alpha": float(np.rad2deg(np.max(np.abs(jump_a)))) if jump_a else 0.0,
             "sigma": float(np.rad2deg(np.max(np.abs(jump_s)))) if jump_s else 0.0}
@@ -624,6 +626,10 @@ def _history(case, raw, taem, stop, message, start, t_update, solve_time, solve_
         summary["max_tracking_error_deg"] = {
             n: (float(np.rad2deg(np.max(np.abs(err[late, i])))) if late.any() else None)
             for i, n in enumerate(("alpha", "beta", "sigma"))}
+    units = HISTORY_UNITS
+    if case.vehicle.rcs is not None:
+        ch["M_rcs"] = R["M_rcs"][::every]
+        units = {**HISTORY_UNITS, "M_rcs": "ft*lbf"}
     return History(t=t[::every], channels=ch, case=case, stop_reason=stop, message=message,
                    wall_time_s=summary["wall_time_s"], meta={"seed": case.seed, "updates": updates,
-                                                              "summary": summary, "units": HISTORY_UNITS})
+                                                              "summary": summary, "units": units})

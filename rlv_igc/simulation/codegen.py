@@ -83,7 +83,7 @@ from rlv_igc.vehicle import MomentModel, PerturbedAtmosphere, ScaledAero
 from rlv_igc.vehicle.constraints import dynamic_pressure, heat_rate, normal_load
 from rlv_igc.dynamics.actuators import N_ACT_PARAMS, N_ACT_STATE, actuator_step
 from rlv_igc.dynamics.six_dof import six_dof_rhs
-from rlv_igc.errors import DimensionError, NonFiniteError, SingularityError
+from rlv_igc.errors import DimensionError, DomainError, NonFiniteError, SingularityError
 from rlv_igc.paper import DISTURBANCE_AMPLITUDE, DISTURBANCE_HALF_PERIODS, T_SAMPLE
 
 __all__ = [
@@ -408,15 +408,16 @@ def _plant_functions(kind, nominal, truth, dt, layout, size):
     ds, dp = layout["disturbance_scale"], layout["disturbance_phases"]
     s, phases = p[ds.start], [p[i] for i in range(dp.start, dp.stop)]
 
-    def f(xx, dd, tt):
-        return six_dof_rhs(xx, dd, tv, moment_extra=symbolic_disturbance(tt, phases, s),
+    def f(xx, dd, tt, mm=None):
+        dD = symbolic_disturbance(tt, phases, s)
+        return six_dof_rhs(xx, dd, tv, moment_extra=dD if mm is None else dD + mm,
                            inertia=I_true, inertia_inverse=I_inv)
 
-    def step(d0, d1, d2):
-        k1 = f(x, d0, t)                               # classical RK4, delta at the stage times
-        k2 = f(x + dt / 2 * k1, d1, t + dt / 2)
-        k3 = f(x + dt / 2 * k2, d1, t + dt / 2)
-        k4 = f(x + dt * k3, d2, t + dt)
+    def step(d0, d1, d2, mm=None):
+        k1 = f(x, d0, t, mm)                           # classical RK4, delta at the stage times
+        k2 = f(x + dt / 2 * k1, d1, t + dt / 2, mm)
+        k3 = f(x + dt / 2 * k2, d1, t + dt / 2, mm)
+        k4 = f(x + dt * k3, d2, t + dt, mm)
         return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
     x_next = step(delta, delta, delta)                 # ideal surfaces: delta held (ZOH)
@@ -441,7 +442,24 @@ def _plant_functions(kind, nominal, truth, dt, layout, size):
                                                              dynamic_pressure(h, V, tv),
                                                              normal_load(h, V, alpha, tv))],
                        ["x", "p"], ["path"])
-    return {"rk4": rk4, "alloc": alloc, "path": path, "act": act, "rk4s": rk4s, "layout": layout}
+    out = {"rk4": rk4, "alloc": alloc, "path": path, "act": act, "rk4s": rk4s, "layout": layout}
+    if nominal.rcs is not None:
+        # beyond the paper: the steps with the reaction-control jets' torque m_rcs (3, ft*lbf)
+        # held over the step and added to the moment of eqs. (7)-(9); and the nominal's air data
+        # for the hand-overs. Called from Python (CasadiPlant), outside FUNCTIONS: a vehicle's
+        # compiled library is the same with or without them.
+        m = S.sym("m_rcs", 3)
+        out["rk4j"] = ca.Function(f"{_PREFIX}_rk4j", [x, delta, m, t, p],
+                                  [step(delta, delta, delta, m)],
+                                  ["x", "delta", "m_rcs", "t", "p"], ["x_next"])
+        out["rk4sj"] = ca.Function(f"{_PREFIX}_rk4sj", [x, stages, m, t, p],
+                                   [step(stages[0:N_DELTA], stages[N_DELTA:2 * N_DELTA],
+                                         stages[2 * N_DELTA:], m)],
+                                   ["x", "stages", "m_rcs", "t", "p"], ["x_next"])
+        out["air"] = ca.Function(f"{_PREFIX}_air", [x], [ca.vertcat(qbar, atm.mach(h, V))], ["x"],
+                                 ["air"])
+    return out
+
 
 
 _WRAPPER = r"""
@@ -787,10 +805,29 @@ class CasadiPlant:
         """``s`` multiplying Sect. 4's ``dD`` (1: the paper's, 0: none)."""
         return float(self.parameters[self.functions["layout"]["disturbance_scale"]][0])
 
-    def rk4(self, x, delta, t):
-        """One RK4 step from ``x`` at time ``t`` (s) with ``delta`` (rad) held."""
+    def rk4(self, x, delta, t, m_rcs=None):
+        """One RK4 step from ``x`` at time ``t`` (s) with ``delta`` (rad) held.
+
+        ``m_rcs`` (3,), optional: the reaction-control jets' torque, ft*lbf,
+        held over the step (``rk4j``; a nominal vehicle with jets only).
+        """
+        if m_rcs is not None:
+            out = self._jets("rk4j")(_vec("x", x, N_STATE), _vec("delta", delta, N_DELTA),
+                                     _vec("m_rcs", m_rcs, 3), float(t), self.parameters)
+            return np.array(out).ravel()
         out = self.functions["rk4"](_vec("x", x, N_STATE), _vec("delta", delta, N_DELTA), float(t), self.parameters)
         return np.array(out).ravel()
+
+    def _jets(self, name):
+        if name not in self.functions:
+            raise DomainError(f"this plant was built for a nominal vehicle without "
+                              f"reaction-control jets: no {name!r} function")
+        return self.functions[name]
+
+    def air_data(self, x):
+        """``(qbar (lbf/ft^2), Mach)`` of the nominal vehicle at ``x`` (the jets' hand-overs)."""
+        q, mach = np.array(self._jets("air")(_vec("x", x, N_STATE))).ravel()
+        return float(q), float(mach)
 
     def alloc_terms(self, x):
         """``(M0 (3,), B (3, 8))`` of eq. (33) for the nominal vehicle at ``x``, ft*lbf."""
@@ -803,8 +840,15 @@ class CasadiPlant:
                                     _vec("q", q, N_ACT_PARAMS))
         return tuple(np.array(o).ravel() for o in out)
 
-    def rk4_stages(self, x, stages, t):
-        """One RK4 step from ``x`` at ``t`` (s), the deflections ``stages`` (24,) per stage (``rk4s``)."""
+    def rk4_stages(self, x, stages, t, m_rcs=None):
+        """One RK4 step from ``x`` at ``t`` (s), the deflections ``stages`` (24,) per stage.
+
+        ``rk4s``; with ``m_rcs`` (as in :meth:`rk4`) ``rk4sj``.
+        """
+        if m_rcs is not None:
+            out = self._jets("rk4sj")(_vec("x", x, N_STATE), _vec("stages", stages, 3 * N_DELTA),
+                                      _vec("m_rcs", m_rcs, 3), float(t), self.parameters)
+            return np.array(out).ravel()
         out = self.functions["rk4s"](_vec("x", x, N_STATE), _vec("stages", stages, 3 * N_DELTA),
                                      float(t), self.parameters)
         return np.array(out).ravel()

@@ -68,7 +68,8 @@ from rlv_igc.allocation.two_stage import (
     _LAM_TOL,
     _RANK_TOL,
 )
-from rlv_igc.allocation.two_stage import allocate_active_set
+from rlv_igc.allocation.two_stage import allocate_active_set, rate_limited_box
+from rlv_igc.allocation.jets import augment_with_jets
 from rlv_igc.allocation.active_set import (
     STATUS_OPTIMAL,
     _chol_solve,
@@ -85,7 +86,7 @@ from rlv_igc.simulation.codegen import N_DELTA, N_STATE, build_plant
 from rlv_igc.vehicle.constraints import dynamic_pressure, heat_rate, normal_load
 from rlv_igc.control.controller import AttitudeController
 from rlv_igc.dynamics.six_dof import six_dof_rhs
-from rlv_igc.errors import DimensionError, NonFiniteError, SingularityError
+from rlv_igc.errors import DimensionError, DomainError, NonFiniteError, SingularityError
 from rlv_igc.paper import T_SAMPLE
 
 __all__ = [
@@ -125,14 +126,16 @@ _ALLOC_CODE = {v: k for k, v in ALLOC_CODES.items()}
 #: the first sample: the rate an ideal surface is asked for); with actuators
 #: (:mod:`rlv_igc.dynamics.actuators`) ``delta`` is the surface positions at
 #: t_k and ``delta_rate`` the largest |rate| of each surface over [t_k, t_k + dt].
-#: ``M`` is the allocator's moment ``M0 + B delta_cmd``.
+#: ``M`` is the allocator's moment ``M0 + B delta_cmd`` (plus the jets'); ``M_rcs``
+#: ft*lbf, the reaction-control jets' torque held over the sample (beyond the
+#: paper, :mod:`rlv_igc.vehicle.rcs`; 0 without jets).
 RECORD_FIELDS = (
     ("t", 1), ("x", 12), ("Theta_cmd", 3), ("Theta_cmd_dot", 3),
     ("omega_cmd", 3), ("omega_cmd_dot", 3), ("sigma_o", 3), ("sigma_i", 3),    # controller diagnostics,
     ("dF1_hat", 3), ("dF2_hat", 3), ("x2o", 3), ("x2i", 3),                    # contiguous, in diag order
     ("M_cmd", 3), ("M", 3), ("delta", 8), ("path", 3),
     ("alloc_status", 1), ("alloc_iterations", 1), ("alloc_residual", 1),
-    ("delta_cmd", 8), ("delta_rate", 8),
+    ("delta_cmd", 8), ("delta_rate", 8), ("M_rcs", 3),
 )
 RECORD_SLICES = {}
 _o = 0
@@ -154,6 +157,7 @@ assert RECORD_SLICES["x2i"].stop - _C_DIAG == 24
 _C_AST = RECORD_SLICES["alloc_status"].start
 _C_DCMD = RECORD_SLICES["delta_cmd"].start
 _C_DRATE = RECORD_SLICES["delta_rate"].start
+_C_MRCS = RECORD_SLICES["M_rcs"].start
 
 # ----------------------------------------------------------------- controller arrays
 # parameters (float64): gains, observer gains, dt, switches, differentiator, inertia
@@ -910,6 +914,7 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
             # ideal surfaces: the jump from the last sample over dt (0 at the first sample)
             row[_C_DRATE + j] = 0.0 if math.isnan(prev_cmd[j]) else abs(delta[j] - prev_cmd[j]) / dt
         for i in range(3):                       # achieved moment M = M0 + B delta, eq. (33)
+            row[_C_MRCS + i] = 0.0               # no reaction-control jets in the kernel
             acc = M0[i]
             for j in range(N_DELTA):
                 acc += B[i, j] * delta[j]
@@ -986,33 +991,45 @@ class NumpyPlant:
         self.disturbance_scale = float(disturbance_scale)
         self.disturbance_phases = tuple(float(p) for p in disturbance_phases)
 
-    def _f(self, x, delta, t):
+    def _f(self, x, delta, t, m_rcs=None):
         dD = self.disturbance_scale * paper_disturbance(t, self.disturbance_phases)
+        if m_rcs is not None:               # the jets' torque, added to eqs. (7)-(9)'s moment
+            dD = dD + m_rcs
         return six_dof_rhs(x, delta, self.truth, moment_extra=dD, inertia=self.inertia_true)
 
-    def rk4(self, x, delta, t):
-        """Classical RK4 step from ``x`` at ``t`` (s), ``delta`` (rad) held."""
+    def rk4(self, x, delta, t, m_rcs=None):
+        """Classical RK4 step from ``x`` at ``t`` (s), ``delta`` (rad) held.
+
+        ``m_rcs`` (3,), optional: the reaction-control jets' body torque,
+        ft*lbf, held over the step (beyond the paper; None: no jets).
+        """
         dt = self.dt
-        k1 = self._f(x, delta, t)
-        k2 = self._f(x + dt / 2 * k1, delta, t + dt / 2)
-        k3 = self._f(x + dt / 2 * k2, delta, t + dt / 2)
-        k4 = self._f(x + dt * k3, delta, t + dt)
+        k1 = self._f(x, delta, t, m_rcs)
+        k2 = self._f(x + dt / 2 * k1, delta, t + dt / 2, m_rcs)
+        k3 = self._f(x + dt / 2 * k2, delta, t + dt / 2, m_rcs)
+        k4 = self._f(x + dt * k3, delta, t + dt, m_rcs)
         return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
-    def rk4_stages(self, x, stages, t):
+    def rk4_stages(self, x, stages, t, m_rcs=None):
         """Classical RK4 step from ``x`` at ``t`` (s), the deflections at ``t``, ``t + dt/2``,
         ``t + dt``.
 
         ``stages`` (24,): the three deflection vectors (rad), e.g. the
-        actuators' positions (:meth:`actuate`).
+        actuators' positions (:meth:`actuate`); ``m_rcs`` as in :meth:`rk4`.
         """
         dt = self.dt
         d0, d1, d2 = stages[:N_DELTA], stages[N_DELTA:2 * N_DELTA], stages[2 * N_DELTA:]
-        k1 = self._f(x, d0, t)
-        k2 = self._f(x + dt / 2 * k1, d1, t + dt / 2)
-        k3 = self._f(x + dt / 2 * k2, d1, t + dt / 2)
-        k4 = self._f(x + dt * k3, d2, t + dt)
+        k1 = self._f(x, d0, t, m_rcs)
+        k2 = self._f(x + dt / 2 * k1, d1, t + dt / 2, m_rcs)
+        k3 = self._f(x + dt / 2 * k2, d1, t + dt / 2, m_rcs)
+        k4 = self._f(x + dt * k3, d2, t + dt, m_rcs)
         return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+    def air_data(self, x):
+        """``(qbar (lbf/ft^2), Mach)`` of the nominal vehicle at ``x``: the jets' hand-over test."""
+        v = self.nominal
+        h, V = float(x[0]), float(x[3])
+        return 0.5 * v.atmosphere.density(h) * V**2, float(v.atmosphere.mach(h, V))
 
     def actuate(self, a, u, q):
         """One sample of the surface actuators (:func:`rlv_igc.dynamics.actuators.actuator_step`).
@@ -1065,8 +1082,9 @@ def record_views(rec):
 def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lower, upper,
                           W_delta=None, W_m=None, failed=None, stuck=None, warm_start=None,
                           h_min=-math.inf, rec=None, k_cmd=(0.0, 0.0, 0.0), max_iterations=MAX_ITERATIONS,
-                          act_q=None, act_state=None, rate=None, prev_cmd=None, x_err=None):
-    """The readable Python loop that :func:`run_samples` compiles.
+                          act_q=None, act_state=None, rate=None, prev_cmd=None, x_err=None,
+                          rcs=None, rcs_truth=None):
+    """The readable Python loop that :func:`run_samples` compiles (and, beyond it, the jets).
 
     Parameters
     ----------
@@ -1106,6 +1124,16 @@ def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lo
     x_err : array_like, shape (N, 12), optional
         Navigation error of each sample: the controller and the allocator
         see ``x + x_err[k]``, the truth flies ``x`` (None: they see the truth).
+    rcs : ReactionControl, optional
+        The nominal vehicle's reaction-control jets (beyond the paper,
+        :mod:`rlv_igc.vehicle.rcs`): three more effector columns of (34)
+        below their hand-overs (:func:`rlv_igc.allocation.augment_with_jets`,
+        q̄ and Mach from the plant's ``air_data`` at the navigated state);
+        the plant's ``rk4``/``rk4_stages`` take their torque (``m_rcs``).
+        None: the surfaces alone (the paper's problem, unchanged).
+    rcs_truth : ReactionControl, optional
+        The flown jets, whose ``torque`` of the allocated throttles acts
+        on the truth (default ``rcs``).
 
     Returns
     -------
@@ -1113,7 +1141,7 @@ def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lo
     n_done : int
     rec : ndarray
     warm_start : AllocationResult or None
-        The last successful allocation.
+        The last successful allocation (with jets: of the augmented problem).
 
     Notes
     -----
@@ -1158,37 +1186,59 @@ def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lo
         rate_kw = {}
         if rate_on and not np.isnan(prev_cmd).any():                           # the rate box
             rate_kw = {"delta_prev": prev_cmd.copy(), "rate_limit": rate, "dt": dt}
-        res = allocate_active_set(B, M_cmd - M0, lower, upper, W_delta, W_m, failed=failed, stuck=stuck,
-                                  warm_start=warm_start, max_iterations=max_iterations,
-                                  **rate_kw)                                   # eq. (34)
+        on = None if rcs is None else rcs.available(*plant.air_data(xm))     # the hand-overs
+        n_on = 0 if on is None else int(on.sum())
+        if warm_start is not None and np.shape(warm_start.delta) != (N_DELTA + n_on,):
+            warm_start = None                   # a jet axis handed over: a new problem size
+        if n_on == 0:                           # the paper's problem (34), surfaces alone
+            res = allocate_active_set(B, M_cmd - M0, lower, upper, W_delta, W_m, failed=failed,
+                                      stuck=stuck, warm_start=warm_start,
+                                      max_iterations=max_iterations, **rate_kw)     # eq. (34)
+            delta, m_rcs, B_all = res.delta, None, B
+        else:   # beyond the paper: (34) over [delta; u], a column per jet axis below its hand-over
+            lo_s, hi_s = ((lower, upper) if not rate_kw else
+                          rate_limited_box(lower, upper, rate_kw["delta_prev"], rate, dt))
+            Bj, lo_j, hi_j = rcs.columns(*plant.air_data(xm))
+            # the axes above their hand-over (box [0, 0]) are left out: the same optimum, and
+            # with every axis handed over the problem is the surfaces' alone, bit for bit
+            B_all, lo_a, hi_a, W_a = augment_with_jets(B, lo_s, hi_s, W_delta, Bj[:, on], lo_j[on],
+                                                       hi_j[on], rcs.weight[on])
+            res = allocate_active_set(B_all, M_cmd - M0, lo_a, hi_a, W_a, W_m, failed=failed,
+                                      stuck=stuck, warm_start=warm_start,
+                                      max_iterations=max_iterations)
+            delta, u = res.delta[:N_DELTA], np.zeros(3)
+            u[on] = res.delta[N_DELTA:]
+            m_rcs = (rcs if rcs_truth is None else rcs_truth).torque(u)       # on the truth
         row[_C_AST] = _ALLOC_CODE[res.status]
         row[_C_AST + 1] = res.iterations
         row[_C_AST + 2] = res.residual
-        row[RECORD_SLICES["delta_cmd"]] = res.delta
-        row[RECORD_SLICES["delta"]] = res.delta
+        row[RECORD_SLICES["delta_cmd"]] = delta
+        row[RECORD_SLICES["delta"]] = delta
         row[RECORD_SLICES["delta_rate"]] = (                                   # ideal: jump / dt
-            0.0 if prev_cmd is None or np.isnan(prev_cmd).any() else np.abs(res.delta - prev_cmd) / dt)
-        row[RECORD_SLICES["M"]] = M0 + B @ res.delta
+            0.0 if prev_cmd is None or np.isnan(prev_cmd).any() else np.abs(delta - prev_cmd) / dt)
+        row[RECORD_SLICES["M"]] = M0 + B_all @ res.delta
+        row[RECORD_SLICES["M_rcs"]] = 0.0 if m_rcs is None else m_rcs
         if not res.success:
             return STATUS_ALLOCATION, k, rec, warm_start
         row[RECORD_SLICES["path"]] = plant.path(x)
+        jets = {} if m_rcs is None else {"m_rcs": m_rcs}
         try:
             if act_q is None:
-                xn = plant.rk4(x, res.delta, t)                                # delta held (ideal)
+                xn = plant.rk4(x, delta, t, **jets)                            # delta held (ideal)
             else:
-                a_cur = (initial_actuator_state(res.delta) if np.isnan(act_state[0])   # at rest at
+                a_cur = (initial_actuator_state(delta) if np.isnan(act_state[0])   # at rest at
                          else act_state.copy())                                  # the first sample
-                a_next, stages, peak = plant.actuate(a_cur, res.delta, act_q)
+                a_next, stages, peak = plant.actuate(a_cur, delta, act_q)
                 row[RECORD_SLICES["delta"]] = stages[:N_DELTA]
                 row[RECORD_SLICES["delta_rate"]] = peak
-                xn = plant.rk4_stages(x, stages, t)
+                xn = plant.rk4_stages(x, stages, t, **jets)
         except (NonFiniteError, ValueError, ArithmeticError):
             return STATUS_NONFINITE, k, rec, warm_start
         if not np.all(np.isfinite(xn)):
             return STATUS_NONFINITE, k, rec, warm_start
         warm_start = res
         if prev_cmd is not None:
-            prev_cmd[:] = res.delta
+            prev_cmd[:] = delta
         if act_q is not None:
             act_state[:] = a_next
         x[:] = xn
@@ -1288,7 +1338,11 @@ class ClosedLoopKernel:
         the C plant; ``"casadi"``: :func:`run_samples_reference` with the
         casadi Functions called from Python (also the fallback when no C
         compiler is found); ``"numpy"``: the reference with
-        :class:`NumpyPlant`.
+        :class:`NumpyPlant`. A nominal vehicle with reaction-control jets
+        (``nominal.rcs``, beyond the paper) flies ``"casadi"`` when
+        ``"compiled"`` is asked (a ``RuntimeWarning`` says so): the jets are
+        in the Python loop :func:`run_samples_reference` only, with the
+        casadi plant (``rk4j``, ``rk4sj``) or :class:`NumpyPlant`.
     verbose : bool, optional
         Print a line on stderr while compiling.
 
@@ -1311,6 +1365,11 @@ class ClosedLoopKernel:
                  disturbance_phases=(0.0, 0.0), rate_limited=True):
         if backend not in ("compiled", "casadi", "numpy"):
             raise ValueError(f"backend must be 'compiled', 'casadi' or 'numpy'; found {backend!r}")
+        self._rcs, self._rcs_truth = _jets(nominal, nominal if truth is None else truth)
+        if self._rcs is not None and backend == "compiled":
+            warnings.warn("reaction-control jets fly in the Python loop only: backend 'compiled' "
+                          "-> 'casadi'", RuntimeWarning, stacklevel=2)
+            backend = "casadi"
         if not isinstance(controller, AttitudeController):
             raise TypeError(f"controller must be an AttitudeController; found {type(controller).__name__}")
         self.dt = controller.dt
@@ -1468,8 +1527,10 @@ class ClosedLoopKernel:
                                 compile=(self.backend == "compiled"), verbose=verbose,
                                 disturbance_phases=phases)
         act_q = actuator_parameters(truth, self.dt)
+        _, rcs_truth = _jets(self.nominal, truth)
         self.plant = plant
         self._act_q = act_q
+        self._rcs_truth = rcs_truth
 
     @property
     def t(self):
@@ -1529,13 +1590,22 @@ class ClosedLoopKernel:
                 self.plant, self.controller, self.x, self.k, Tc, Tcd, self.lower, self.upper, self.W_delta,
                 self.W_m, self.failed, self.stuck, self._warm, self.h_min, rec, self.k_cmd,
                 act_q=self._act_q, act_state=self._act_state, rate=self._rate,
-                prev_cmd=self._prev_cmd, x_err=err)
+                prev_cmd=self._prev_cmd, x_err=err, rcs=self._rcs, rcs_truth=self._rcs_truth)
         self.k += int(n)
         return IntervalResult(int(status), int(n), rec)
 
 
 _NO_ACT = np.zeros(0)   # act_q of ideal surfaces
 _NO_ERR = np.zeros((0, N_STATE))    # x_err of ideal navigation
+
+
+def _jets(nominal, truth):
+    """``(nominal.rcs, truth.rcs)``: both None, or both jets (the truth's fly what is allocated)."""
+    if (nominal.rcs is None) != (truth.rcs is None):
+        raise DomainError(
+            f"the nominal and the truth vehicle must both have reaction-control jets or neither; "
+            f"found nominal.rcs {type(nominal.rcs).__name__}, truth.rcs {type(truth.rcs).__name__}")
+    return nominal.rcs, truth.rcs
 
 
 def _check_x_err(x_err, N):

@@ -18,8 +18,9 @@ import importlib
 
 from rlv_igc.vehicle.model import (
     Vehicle, HeatingModel, load_vehicle, load_actuators, DEFAULT_VEHICLE_PATH, ACTUATORS_PATH,
-    EXPECTED_UNITS,
+    EXPECTED_UNITS, load_rcs, RCS_PATH,
 )
+from rlv_igc.vehicle.rcs import ReactionControl, N_JETS
 from rlv_igc.vehicle.aero import (
     BettsAero, TableAero, ScaledAero, load_aero_table, DEFAULT_TABLE_PATH, FULL_TABLE_PATH,
 )
@@ -37,7 +38,7 @@ from rlv_igc.vehicle.authority import Authority, trim_and_authority, history_aut
 
 __all__ = [
     "Vehicle", "HeatingModel", "load_vehicle", "load_actuators", "DEFAULT_VEHICLE_PATH",
-    "ACTUATORS_PATH",
+    "ACTUATORS_PATH", "load_rcs", "RCS_PATH", "ReactionControl", "N_JETS",
     "EXPECTED_UNITS",
     "BettsAero", "TableAero", "ScaledAero", "load_aero_table", "DEFAULT_TABLE_PATH", "FULL_TABLE_PATH",
     "ExponentialAtmosphere", "PerturbedAtmosphere", "MomentModel", "TableMomentModel", "SURFACES", "N_SURFACES",

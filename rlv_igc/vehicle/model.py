@@ -40,16 +40,20 @@ from rlv_igc.vehicle.data_dir import DATA_DIR
 from rlv_igc.vehicle.datafile import check_known_keys, numeric, read_text
 from rlv_igc.errors import DataFileError, DimensionError, DomainError, InputTypeError, NonFiniteError
 from rlv_igc.vehicle.moments import SURFACES, MomentModel, TableMomentModel
+from rlv_igc.vehicle.rcs import ReactionControl
 from rlv_igc.vehicle.inertia import check_inertia, inertia_matrix
 from rlv_igc.vehicle.schema import FIELDS, VEHICLE_FIELDS, VEHICLE_TEXT_FIELDS, check_field
 from rlv_igc.vehicle.units import split_quantity, to_internal
 
-__all__ = ["Vehicle", "HeatingModel", "load_vehicle", "load_actuators", "DEFAULT_VEHICLE_PATH",
-           "ACTUATORS_PATH", "EXPECTED_UNITS"]
+__all__ = ["Vehicle", "HeatingModel", "load_vehicle", "load_actuators", "load_rcs",
+           "DEFAULT_VEHICLE_PATH", "ACTUATORS_PATH", "RCS_PATH", "EXPECTED_UNITS"]
 
 DEFAULT_VEHICLE_PATH = DATA_DIR / "vehicle.toml"
 #: A realistic actuator set (every number a surrogate with its reason), beyond the paper.
 ACTUATORS_PATH = DATA_DIR / "actuators" / "hydraulic.toml"
+#: Reaction-control jets after the Space Shuttle Orbiter's aft jets and entry hand-overs, beyond
+#: the paper (every number with its source or the word surrogate).
+RCS_PATH = DATA_DIR / "rcs" / "orbiter_aft.toml"
 
 # Numeric field of the data file -> the unit the package uses inside (from the schema).
 EXPECTED_UNITS = {f.name: f.unit for f in VEHICLE_FIELDS}
@@ -140,6 +144,9 @@ class Vehicle:
         The surface actuators (:mod:`rlv_igc.vehicle.actuators`); None: ideal
         surfaces, each at its commanded angle within one sample (the paper's
         Sect. 4, the shipped vehicle).
+    rcs : ReactionControl or None
+        Reaction-control jets (:mod:`rlv_igc.vehicle.rcs`, beyond the
+        paper); None: none (the paper's, the shipped vehicle).
     sources : dict
         Field name -> the citation or surrogate reason of its number.
     """
@@ -171,6 +178,7 @@ class Vehicle:
     delta_min: np.ndarray
     delta_max: np.ndarray
     actuators: object = None
+    rcs: object = None
     sources: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self):
@@ -254,6 +262,9 @@ def _check_vehicle(v):
     if v.actuators is not None and not isinstance(v.actuators, SecondOrderActuators):
         raise InputTypeError(f"Vehicle.actuators must be None (ideal surfaces) or "
                              f"SecondOrderActuators; found {type(v.actuators).__name__}")
+    if v.rcs is not None and not isinstance(v.rcs, ReactionControl):
+        raise InputTypeError(f"Vehicle.rcs must be None (no jets) or ReactionControl; found "
+                             f"{type(v.rcs).__name__}")
     if tuple(v.surfaces) != SURFACES:
         raise DomainError(f"Vehicle.surfaces must be {SURFACES}; found {v.surfaces!r}")
 
@@ -475,8 +486,10 @@ def load_vehicle(path=None):
         raise DataFileError(f"{path}: fields 'inertia.*' do not give a valid inertia tensor: {e}") from None
     mass = _check_physics(g, aero, path)
     actuators = _actuators(raw, path, sources)
+    rcs = _rcs(raw, path, sources)
     try:
-        return _build(path, raw, g, names, dmin, dmax, sources, mass, I, aero, moments, actuators)
+        return _build(path, raw, g, names, dmin, dmax, sources, mass, I, aero, moments, actuators,
+                      rcs)
     except (DomainError, NonFiniteError, InputTypeError, DimensionError) as e:
         raise DataFileError(f"{path}: {e}") from None
 
@@ -502,6 +515,71 @@ def _actuators(raw, path, sources):
                                     vals["actuator.rate_limit"])
     except (DomainError, NonFiniteError, InputTypeError, DimensionError) as e:
         raise DataFileError(f"{path}: {e}") from None
+
+
+def _rcs(raw, path, sources):
+    """The ``[rcs]`` section: None (no jets, the default) or ReactionControl."""
+    model = raw.get("rcs", {}).get("model", "none")
+    if model == "none":
+        extra = sorted(k for k in raw.get("rcs", {}) if k != "model")
+        if extra:
+            raise DataFileError(f"{path}: [rcs] model = 'none' takes no numbers; found {extra} "
+                                f"(set model = 'jets' to use them)")
+        return None
+    if model != "jets":
+        raise DataFileError(f"{path}: [rcs] model must be 'none' or 'jets'; found {model!r}")
+    vals = {}
+    for f in VEHICLE_FIELDS:
+        if f.required == "rcs":
+            vals[f.name], sources[f.name] = _entry(raw, f.name, path)
+    try:
+        return ReactionControl(*(vals[f"rcs.{k}"] for k in ("torque_limit", "qbar_handover",
+                                                            "mach_handover", "weight")))
+    except (DomainError, NonFiniteError, InputTypeError, DimensionError) as e:
+        raise DataFileError(f"{path}: {e}") from None
+
+
+def load_rcs(path=None):
+    """Load the ``[rcs]`` section of a TOML file (a whole vehicle file or the section alone).
+
+    Beyond the paper: reaction-control jets as extra effectors up to a
+    hand-over (:mod:`rlv_igc.vehicle.rcs`); fly them with
+    ``vehicle.replace(rcs=jets)``.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        Default :data:`RCS_PATH` (the Orbiter's aft jets and entry hand-overs).
+
+    Returns
+    -------
+    rcs : ReactionControl or None
+        None for ``model = "none"`` (or no section).
+    sources : dict
+        Field name -> its citation or surrogate reason.
+
+    Raises
+    ------
+    DataFileError
+        As :func:`load_vehicle`, for the section's fields.
+
+    Examples
+    --------
+    >>> jets, src = load_rcs()
+    >>> [round(float(x)) for x in jets.qbar_handover[:2]], float(jets.mach_handover[2])
+    ([10, 40], 1.0)
+    >>> load_vehicle().replace(rcs=jets).rcs is jets
+    True
+    """
+    path = Path(RCS_PATH if path is None else path)
+    text = read_text(path, "rcs data file")
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise DataFileError(f"rcs data file {path} is not valid TOML: {e}") from None
+    check_known_keys({"rcs": raw.get("rcs", {})}, {"rcs": _KNOWN_FIELDS["rcs"]}, path)
+    sources = {}
+    return _rcs(raw, path, sources), sources
 
 
 def load_actuators(path=None):
@@ -538,7 +616,8 @@ def load_actuators(path=None):
     return _actuators(raw, path, sources), sources
 
 
-def _build(path, raw, g, names, dmin, dmax, sources, mass, I, aero, moments, actuators=None):
+def _build(path, raw, g, names, dmin, dmax, sources, mass, I, aero, moments, actuators=None,
+           rcs=None):
     """The Vehicle of the checked values ``g`` (its own checks run again: one source)."""
     b, c = g["geometry.b"], g["geometry.c"]
     return Vehicle(
@@ -554,5 +633,6 @@ def _build(path, raw, g, names, dmin, dmax, sources, mass, I, aero, moments, act
                              (g["heating.c0"], g["heating.c1"], g["heating.c2"], g["heating.c3"])),
         heat_rate_max=g["limits.heat_rate_max"], q_max=g["limits.q_max"], n_max=g["limits.n_max"],
         alpha_min=g["limits.alpha_min"], alpha_max=g["limits.alpha_max"],
-        surfaces=names, delta_min=dmin, delta_max=dmax, actuators=actuators, sources=sources,
+        surfaces=names, delta_min=dmin, delta_max=dmax, actuators=actuators, rcs=rcs,
+        sources=sources,
     )

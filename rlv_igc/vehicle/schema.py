@@ -103,6 +103,7 @@ REQUIRED = {
     "aero-table": "required when `aero.model = \"table\"`",
     "moments-table": "required when `moments.model = \"table\"`",
     "actuator": "required when `actuator.model = \"second_order\"`",
+    "rcs": "required when `rcs.model = \"jets\"`",
 }
 
 _N = len(SURFACES)
@@ -199,6 +200,21 @@ VEHICLE_FIELDS = (
               "first-order lag in all but name"),
     Field("actuator.rate_limit", "rad/s", "largest rate of each surface", "actuator", shape=(_N,),
           positive=True, high=_RATE_MAX, why=_WHY_RATE),
+    Field("rcs.torque_limit", "ft*lbf", "largest reaction-control torque about the body x, y, z "
+          "axes (roll, pitch, yaw), either sign", "rcs", shape=(3,), positive=True, high=1e8,
+          why="<= 1e8 ft*lbf: a hundred 1,000-lbf jets on a 1,000-ft arm; an Orbiter-class "
+              "vehicle's jets give 1e4 to 1e6"),
+    Field("rcs.qbar_handover", "lbf/ft^2", "dynamic pressure from which the axis' jets are off "
+          "(handed over to the surfaces)", "rcs", shape=(3,), positive=True, high=1e4,
+          why="<= 1e4 psf, beyond any entry's dynamic pressure (a value in Pa labelled psf "
+              "lands above it)"),
+    Field("rcs.mach_handover", "1", "Mach number below which the axis' jets are off (0: no Mach "
+          "hand-over)", "rcs", shape=(3,), low=0.0, high=50.0,
+          why="0 <= Mach <= 50, beyond any entry speed"),
+    Field("rcs.weight", "1", "stage-2 weight of (34) per unit jet throttle squared (a surface's is "
+          "1 per rad squared)", "rcs", shape=(3,), positive=True, high=1e12,
+          why="0 < weight <= 1e12: larger ones make the stage-2 problem of (34) singular in double "
+              "precision"),
 )
 
 #: name -> Field
@@ -302,6 +318,8 @@ VEHICLE_TEXT_FIELDS = (
               "reaches its commanded angle within one sample; \"second_order\": the actuator.* "
               "numbers, position limits surfaces.delta_min/delta_max)", "optional",
               allowed=("ideal", "second_order")),
+    TextField("rcs.model", "string", "reaction-control jets (default \"none\"; \"jets\": the rcs.* "
+              "numbers, beyond the paper)", "optional", allowed=("none", "jets")),
 )
 
 #: Checks over several fields (the reader enforces each).
@@ -327,6 +345,11 @@ VEHICLE_RULES = (
     "stops at `surfaces.delta_min`/`delta_max` (`rlv_igc.dynamics.actuators`); the allocator then "
     "keeps each surface within rate_limit x dt of its last deflection. A section alone can be read "
     "with `rlv_igc.vehicle.load_actuators(path)`.",
+    "`[rcs]` (beyond the paper): `model = \"none\"` (the default, also when the section is absent; "
+    "no numbers) or `\"jets\"` with the four `rcs.*` fields: per body axis a throttle u in [-1, 1] "
+    "giving the torque `torque_limit` x u while qbar < `qbar_handover` and Mach > `mach_handover` "
+    "(else u = 0), a stage-2 weight `weight` in (34) (`rlv_igc.vehicle.rcs`). A section alone "
+    "can be read with `rlv_igc.vehicle.load_rcs(path)`.",
     "No other keys: an unknown key is reported as a misspelling.",
 )
 
