@@ -6,14 +6,27 @@ truth and in the controller), each with ideal surfaces (the paper's) and with th
 actuator set (rlv_igc/data/actuators/hydraulic.toml); prints each flight's summary and the trim
 and moment authority along it (rlv_igc.vehicle.history_authority). About 8 min on one core.
 
+``--jets`` flies, beyond the paper, the winged cone with the hydraulic actuators and the
+reaction-control jets (rlv_igc/data/rcs/orbiter_aft.toml: the Orbiter's aft jets and entry
+hand-overs) and, as a labelled sensitivity (not the Orbiter's schedule), the same jets kept on
+every axis to Mach 1; prints the jets' block of the summary (peak torque, time used, hand-over
+times) and the surfaces' peak rates and time rate-limited. The jets fly in the Python loop with
+the casadi plant (about 12 ms per 5 ms sample: 30 min or more for a whole entry).
+``--flight case1/-0.3`` (or ``case2/+0.3``...) picks another named flight.
+
     python tools/wingedcone_case1.py
+    python tools/wingedcone_case1.py --jets [--flight case1/+0.3] [--only orbiter|mach1]
 """
+
+import argparse
+import warnings
 
 import numpy as np
 
 from rlv_igc.simulation.engine import run
 from rlv_igc.simulation.runs import NAMED_FLIGHTS, flight_case
-from rlv_igc.vehicle import WINGED_CONE_VEHICLE_PATH, history_authority, load_actuators, load_vehicle
+from rlv_igc.vehicle import (WINGED_CONE_VEHICLE_PATH, ReactionControl, history_authority,
+                             load_actuators, load_rcs, load_vehicle)
 
 
 def flights():
@@ -29,7 +42,66 @@ def flights():
                                                      name=f"case1/+0.3/{name}/{surfaces}", **kw))
 
 
+def jet_sets():
+    """The Orbiter's jets and hand-overs, and the sensitivity: every axis kept to Mach 1."""
+    jets, _ = load_rcs()
+    yield "orbiter", jets
+    yield "mach1", ReactionControl(jets.torque_limit, np.full(3, 400.0), np.ones(3), jets.weight)
+
+
+def jet_flights(flight="case1/+0.3", only=None):
+    """The winged cone, hydraulic actuators and jets: ``(label, vehicle, History)``."""
+    act, _ = load_actuators()
+    kw = dict(NAMED_FLIGHTS[flight])
+    case = kw.pop("case")
+    for label, jets in jet_sets():
+        if only is not None and label != only:
+            continue
+        v = load_vehicle(WINGED_CONE_VEHICLE_PATH).replace(actuators=act, rcs=jets)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)     # compiled -> casadi: the jets
+            h = run(flight_case(case, vehicle=v, truth_vehicle=v,
+                                name=f"{flight}/wingedcone/hydraulic/rcs-{label}", **kw))
+        yield label, v, h
+
+
+def print_jets(label, v, h):
+    s = h.meta["summary"]
+    j, a = s["rcs"], s["actuator"]
+    print(f"== jets {label}: {s['stop_reason']} at t = {s['flight_time_s']:.2f} s {s['message'][:150]}")
+    print(f"   (35) met: {s['meets_taem_tolerance']}; error at stop {s['terminal_error']['at_stop']}; "
+          f"at the h_f crossing {s['terminal_error']['at_h_f_crossing']}")
+    print(f"   path max {s['path_max']}")
+    for k in ("torque_limit_ftlbf", "qbar_handover_psf", "mach_handover", "peak_torque_ftlbf",
+              "time_used_s", "time_at_limit_s", "first_used_s", "last_used_s", "handover_s",
+              "impulse_ftlbfs"):
+        print(f"   jets {k} (roll, pitch, yaw): {j[k]}")
+    print(f"   surfaces: max deflection {s['max_deflection_deg']:.2f} deg; peak rates "
+          f"{[round(x, 2) for x in a['peak_rate_deg_s']]} deg/s; rate-limited "
+          f"{[round(x, 3) for x in a['time_rate_limited_s']]} s; allocation at the rate box "
+          f"{[round(x, 3) for x in a['time_allocation_rate_limited_s']]} s")
+    t, c = h.t, h.channels
+    for tt in (0, 5, 10, 15, 18, 20, 22, 24, 30, 60, 120, 300, 600):
+        i = np.searchsorted(t, tt)
+        if i >= t.size:
+            break
+        print(f"   t = {t[i]:6.1f} s: alpha {np.rad2deg(c['alpha'][i]):6.2f} (cmd "
+              f"{np.rad2deg(c['alpha_cmd'][i]):6.2f}) sigma {np.rad2deg(c['sigma'][i]):7.2f} (cmd "
+              f"{np.rad2deg(c['sigma_cmd'][i]):7.2f}) beta {np.rad2deg(c['beta'][i]):6.2f} deg; "
+              f"qbar {c['dynamic_pressure'][i]:6.1f} psf; M_cmd {np.round(c['M_cmd'][i] / 1e3, 1)}, "
+              f"M {np.round(c['M'][i] / 1e3, 1)}, M_rcs {np.round(c['M_rcs'][i] / 1e3, 1)} kft*lbf")
+
+
 def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--jets", action="store_true", help="the flights with reaction-control jets")
+    ap.add_argument("--flight", default="case1/+0.3", help="named flight (with --jets)")
+    ap.add_argument("--only", choices=("orbiter", "mach1"), help="one jet set (with --jets)")
+    args = ap.parse_args()
+    if args.jets:
+        for label, v, h in jet_flights(args.flight, args.only):
+            print_jets(label, v, h)
+        return
     for name, surfaces, v, h in flights():
         s = h.meta["summary"]
         print(f"== {name}, {surfaces} surfaces: {s['stop_reason']} at t = {s['flight_time_s']:.1f} s "
