@@ -10,8 +10,8 @@ Beyond the paper:
   the weight that leaves an attainable moment to the surfaces;
 * the truth: the jets' torque changes the body angular acceleration by ``I^-1 T u`` (eqs. (7)-(9));
   a loop whose jets are all handed over flies bit for bit as the loop without jets; the casadi
-  plant's jet steps in lockstep with the numpy reference; the compiled backend falls back to the
-  casadi one with a warning;
+  plant's jet steps in lockstep with the numpy reference, the compiled kernel with jets with the
+  Python loop;
 * the default vehicle and the paper's loop are unchanged (no ``rcs``).
 """
 
@@ -272,37 +272,43 @@ def test_jets_fly_and_are_recorded():
     assert np.all(np.abs(rec["M_rcs"]) <= JETS.torque_limit * (1 + 1e-12))
 
 
-def test_compiled_backend_falls_back_with_a_warning():
+def test_compiled_kernel_with_jets_matches_reference():
+    """The compiled kernel with jets (its _allocate_with_jets and the generated rk4sj and air)
+    against the Python reference: 120 samples of a bank ramp on the winged cone's rate-limited
+    surfaces with the Orbiter's jets (yaw on at 158 psf) and with every axis on."""
+    from rlv_igc.simulation import codegen
+    from tests.tolerances import LOCKSTEP_REL
+
+    if not codegen.compiler_available():
+        pytest.skip("no C compiler")
+    every = ReactionControl(JETS.torque_limit, [400.0] * 3, [1.0] * 3, JETS.weight)
+    for jets in (JETS, every):
+        v = VW.replace(rcs=jets)
+        k_c, r_c = _loop(v, n=120, backend="compiled")
+        k_r, r_r = _loop(v, n=120, backend="casadi")
+        assert k_c.plant.compiled and r_c.ok and r_r.ok
+        assert np.abs(r_r.records["M_rcs"]).max() > 0.0
+        for name in ("x", "M_cmd", "M", "delta", "delta_cmd", "M_rcs"):
+            a, b = r_c.records[name], r_r.records[name]
+            scale = np.abs(b).max()
+            assert np.abs(a - b).max() <= LOCKSTEP_REL * scale, (name, np.abs(a - b).max(), scale)
+
+
+def test_truth_without_jets_refused():
     act, _ = load_actuators()
     v = VW.replace(actuators=act, rcs=JETS)
-    with pytest.warns(RuntimeWarning, match="Python loop only"):
-        k = fl.ClosedLoopKernel(v, make_controller(v.inertia, "tuned"), verbose=False)
-    assert k.backend == "casadi" and not k.plant.compiled
     with pytest.raises(DomainError, match="both have reaction-control jets"):
         fl.ClosedLoopKernel(v, make_controller(v.inertia, "tuned"), truth=VW, backend="numpy")
 
 
-def test_casadi_jets_lockstep_with_numpy():
-    """The casadi plant's jet steps (``rk4sj``, the loop's ``"casadi"`` backend) against the numpy
-    reference sample by sample: the same states to LOCKSTEP_REL while the yaw jets work."""
-    from tests.tolerances import LOCKSTEP_REL
+def test_vehicle_without_jets_generates_the_same_functions():
+    """A nominal without jets generates the five functions of before (so the same C source and
+    library as before the jets existed); one with jets adds rk4j, rk4sj and air after them."""
+    from rlv_igc.simulation import codegen
 
-    act, _ = load_actuators()
-    v = VW.replace(actuators=act, rcs=JETS)
-    n = 120
-    k_np, r_np = _loop(VW.replace(rcs=JETS), n=n, backend="numpy")     # the slow reference
-    k_ca, r_ca = _loop(VW.replace(rcs=JETS), n=n, backend="casadi")
-    assert r_np.ok and r_ca.ok and not k_ca.plant.compiled
-    assert np.abs(r_np.records["M_rcs"][:, 2]).max() > 0.0
-    for name in ("x", "M_cmd", "M", "delta", "delta_cmd", "M_rcs"):
-        a, b = r_ca.records[name], r_np.records[name]
-        scale = np.abs(b).max()
-        assert np.abs(a - b).max() <= LOCKSTEP_REL * scale, name
-    x = X0.copy()
-    m = JETS.torque([0.3, -0.2, 0.9])
-    stages = np.tile(np.deg2rad([-20.0] * 6 + [1.0, 1.0]), 3)
-    a = k_ca.plant.rk4_stages(x, stages, 0.0, m_rcs=m)
-    b = fl.NumpyPlant(v, inertia_true=1.3 * v.inertia).rk4_stages(x, stages, 0.0, m_rcs=m)
-    np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-15)
-    q_ca = k_ca.plant.air_data(x)
-    np.testing.assert_allclose(q_ca, fl.NumpyPlant(v).air_data(x), rtol=1e-14)
+    plain = codegen.plant_functions(V0)
+    assert codegen._names(plain) == codegen.FUNCTIONS
+    assert "rlv_fl_rk4j" not in codegen.generate_c(plain)
+    jets = codegen.plant_functions(V0.replace(rcs=JETS))
+    assert codegen._names(jets) == codegen.FUNCTIONS + codegen.JET_FUNCTIONS
+    assert "rlv_fl_rk4j_flat" in codegen.generate_c(jets)

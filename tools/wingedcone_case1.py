@@ -10,8 +10,8 @@ and moment authority along it (rlv_igc.vehicle.history_authority). About 8 min o
 reaction-control jets (rlv_igc/data/rcs/orbiter_aft.toml: the Orbiter's aft jets and entry
 hand-overs) and, as a labelled sensitivity (not the Orbiter's schedule), the same jets kept on
 every axis to Mach 1; prints the jets' block of the summary (peak torque, time used, hand-over
-times) and the surfaces' peak rates and time rate-limited. The jets fly in the Python loop with
-the casadi plant (about 12 ms per 5 ms sample: 30 min or more for a whole entry).
+times) and the surfaces' peak rates and time rate-limited. Both flights of one named flight take
+about 50 s on one core (compiled kernel).
 ``--flight case1/-0.3`` (or ``case2/+0.3``...) picks another named flight.
 
     python tools/wingedcone_case1.py
@@ -19,7 +19,6 @@ the casadi plant (about 12 ms per 5 ms sample: 30 min or more for a whole entry)
 """
 
 import argparse
-import warnings
 
 import numpy as np
 
@@ -58,10 +57,8 @@ def jet_flights(flight="case1/+0.3", only=None):
         if only is not None and label != only:
             continue
         v = load_vehicle(WINGED_CONE_VEHICLE_PATH).replace(actuators=act, rcs=jets)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)     # compiled -> casadi: the jets
-            h = run(flight_case(case, vehicle=v, truth_vehicle=v,
-                                name=f"{flight}/wingedcone/hydraulic/rcs-{label}", **kw))
+        h = run(flight_case(case, vehicle=v, truth_vehicle=v,
+                            name=f"{flight}/wingedcone/hydraulic/rcs-{label}", **kw))
         yield label, v, h
 
 

@@ -87,7 +87,7 @@ from rlv_igc.errors import DimensionError, DomainError, NonFiniteError, Singular
 from rlv_igc.paper import DISTURBANCE_AMPLITUDE, DISTURBANCE_HALF_PERIODS, T_SAMPLE
 
 __all__ = [
-    "N_STATE", "N_DELTA", "N_HARMONICS", "CFLAGS", "GENERATOR_VERSION", "FUNCTIONS",
+    "N_STATE", "N_DELTA", "N_HARMONICS", "CFLAGS", "GENERATOR_VERSION", "FUNCTIONS", "JET_FUNCTIONS",
     "symbolic_disturbance", "parameter_layout", "truth_parameters", "plant_functions", "generate_c",
     "cache_dir", "compile_library", "TruthModel", "truth_model", "build_plant", "CasadiPlant",
     "CompiledPlant", "compiler_available",
@@ -108,6 +108,11 @@ CFLAGS = ("-O3", "-fPIC", "-shared")
 #: The generated functions, in the order of :attr:`CompiledPlant.addresses`
 #: (a new output is one more entry here and in :func:`plant_functions`).
 FUNCTIONS = ("rk4", "alloc", "path", "act", "rk4s")
+#: The functions of a nominal vehicle with reaction-control jets (beyond the paper), generated
+#: and compiled after :data:`FUNCTIONS` only for such a vehicle (addresses 5, 6, 7): the steps
+#: with the jets' torque and the nominal's air data. A vehicle without jets compiles the same
+#: library as before they existed.
+JET_FUNCTIONS = ("rk4j", "rk4sj", "air")
 _PREFIX = "rlv_fl"
 
 
@@ -446,8 +451,7 @@ def _plant_functions(kind, nominal, truth, dt, layout, size):
     if nominal.rcs is not None:
         # beyond the paper: the steps with the reaction-control jets' torque m_rcs (3, ft*lbf)
         # held over the step and added to the moment of eqs. (7)-(9); and the nominal's air data
-        # for the hand-overs. Called from Python (CasadiPlant), outside FUNCTIONS: a vehicle's
-        # compiled library is the same with or without them.
+        # for the hand-overs (JET_FUNCTIONS, generated only for a nominal with jets)
         m = S.sym("m_rcs", 3)
         out["rk4j"] = ca.Function(f"{_PREFIX}_rk4j", [x, delta, m, t, p],
                                   [step(delta, delta, delta, m)],
@@ -497,11 +501,11 @@ def generate_c(functions):
     str
     """
     cg = ca.CodeGenerator(f"{_PREFIX}.c", {"with_header": False, "casadi_real": "double"})
-    for name in FUNCTIONS:
+    for name in _names(functions):
         cg.add(functions[name])
     out = [cg.dump(), "\n/* ---- flat wrappers (rlv_igc.simulation.codegen): plain pointers, work arrays on the "
                       "stack ---- */\n#define RLV_MAX(a, b) ((a) > (b) ? (a) : (b))\n"]
-    for name in FUNCTIONS:
+    for name in _names(functions):
         f = functions[name]
         ins, outs = _signature(f)
         params = [f"double {n}" if val else f"const double* {n}" for n, val in ins] + [f"double* {n}" for n in outs]
@@ -510,6 +514,11 @@ def generate_c(functions):
         out.append(_WRAPPER.format(p=_PREFIX, name=name, params=", ".join(params), assign=" ".join(assign),
                                    n_arg=f.sz_arg(), n_res=f.sz_res(), n_iw=f.sz_iw(), n_w=f.sz_w()))
     return "".join(out)
+
+
+def _names(functions):
+    """:data:`FUNCTIONS`, then :data:`JET_FUNCTIONS` when the model has them (a nominal with jets)."""
+    return FUNCTIONS + tuple(n for n in JET_FUNCTIONS if n in functions)
 
 
 def cache_dir():
@@ -637,14 +646,14 @@ class TruthModel:
         if self.library is not None:
             self._lib = ctypes.CDLL(str(self.library))
             self._c = {}
-            for name in FUNCTIONS:
+            for name in _names(functions):
                 fn = getattr(self._lib, f"{_PREFIX}_{name}_flat")
                 ins, outs = _signature(functions[name])
                 fn.argtypes = [ctypes.c_double if val else _DP for _n, val in ins] + [_DP] * len(outs)
                 fn.restype = ctypes.c_int
                 self._c[name] = fn
-            self.addresses = np.array([ctypes.cast(self._c[n], ctypes.c_void_p).value for n in FUNCTIONS],
-                                      dtype=np.int64)
+            self.addresses = np.array([ctypes.cast(self._c[n], ctypes.c_void_p).value
+                                       for n in _names(functions)], dtype=np.int64)
 
     @property
     def compiled(self):
@@ -863,7 +872,8 @@ class CompiledPlant(CasadiPlant):
 
     Same methods as :class:`CasadiPlant` (called through ctypes); the
     numba kernel calls the C functions directly through
-    :attr:`addresses` (:data:`FUNCTIONS`: ``rk4, alloc, path, act, rk4s``) with :attr:`parameters`.
+    :attr:`addresses` (:data:`FUNCTIONS`: ``rk4, alloc, path, act, rk4s``; with jets also
+    :data:`JET_FUNCTIONS`: ``rk4j, rk4sj, air``) with :attr:`parameters`.
 
     Attributes
     ----------
@@ -871,7 +881,7 @@ class CompiledPlant(CasadiPlant):
         The shared library (the model's: one per vehicle, not per run).
     compile_seconds : float
         Time the model spent compiling it (0 when it came from the cache).
-    addresses : ndarray of int64, shape (5,)
+    addresses : ndarray of int64, shape (5,) or (8,)
     """
 
     compiled = True
@@ -887,12 +897,25 @@ class CompiledPlant(CasadiPlant):
     def _p(a):
         return a.ctypes.data_as(_DP)
 
-    def rk4(self, x, delta, t):
+    def rk4(self, x, delta, t, m_rcs=None):
         x = np.ascontiguousarray(_vec("x", x, N_STATE))
         d = np.ascontiguousarray(_vec("delta", delta, N_DELTA))
         out = np.empty(N_STATE)
+        if m_rcs is not None:
+            self._jets("rk4j")
+            m = np.ascontiguousarray(_vec("m_rcs", m_rcs, 3))
+            self._c["rk4j"](self._p(x), self._p(d), self._p(m), float(t), self._p(self.parameters),
+                            self._p(out))
+            return out
         self._c["rk4"](self._p(x), self._p(d), float(t), self._p(self.parameters), self._p(out))
         return out
+
+    def air_data(self, x):
+        self._jets("air")
+        x = np.ascontiguousarray(_vec("x", x, N_STATE))
+        out = np.empty(2)
+        self._c["air"](self._p(x), self._p(out))
+        return float(out[0]), float(out[1])
 
     def alloc_terms(self, x):
         x = np.ascontiguousarray(_vec("x", x, N_STATE))
@@ -914,10 +937,16 @@ class CompiledPlant(CasadiPlant):
         self._c["act"](self._p(a), self._p(u), self._p(q), self._p(an), self._p(st), self._p(pk))
         return an, st, pk
 
-    def rk4_stages(self, x, stages, t):
+    def rk4_stages(self, x, stages, t, m_rcs=None):
         x = np.ascontiguousarray(_vec("x", x, N_STATE))
         d = np.ascontiguousarray(_vec("stages", stages, 3 * N_DELTA))
         out = np.empty(N_STATE)
+        if m_rcs is not None:
+            self._jets("rk4sj")
+            m = np.ascontiguousarray(_vec("m_rcs", m_rcs, 3))
+            self._c["rk4sj"](self._p(x), self._p(d), self._p(m), float(t), self._p(self.parameters),
+                             self._p(out))
+            return out
         self._c["rk4s"](self._p(x), self._p(d), float(t), self._p(self.parameters), self._p(out))
         return out
 

@@ -547,6 +547,35 @@ def _c_rk4(typingctx, addr, x, delta, t, p, out):
 
 
 @intrinsic
+def _c_rk4j(typingctx, addr, x, delta, m, t, p, out):
+    """Call ``int rk4j(double* x, double* delta, double* m_rcs, double t, double* p, double* out)``."""
+    sig = types.int32(types.int64, x, delta, m, types.float64, p, out)
+
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(_I32, [_DP, _DP, _DP, _DBL, _DP, _DP])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        a = signature.args
+        return builder.call(fn, [_data(context, builder, a[1], args[1]), _data(context, builder, a[2], args[2]),
+                                 _data(context, builder, a[3], args[3]), args[4],
+                                 _data(context, builder, a[5], args[5]),
+                                 _data(context, builder, a[6], args[6])])
+    return sig, codegen
+
+
+@intrinsic
+def _c_air(typingctx, addr, x, out):
+    """Call ``int air(double* x, double* out)`` at ``addr`` (the jets' qbar and Mach)."""
+    sig = types.int32(types.int64, x, out)
+
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(_I32, [_DP, _DP])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        a = signature.args
+        return builder.call(fn, [_data(context, builder, a[i], args[i]) for i in (1, 2)])
+    return sig, codegen
+
+
+@intrinsic
 def _c_alloc(typingctx, addr, x, M0, B):
     """Call ``int alloc(double* x, double* M0, double* B)`` at ``addr``."""
     sig = types.int32(types.int64, x, M0, B)
@@ -710,18 +739,112 @@ def _interior_allocation_full(B, m, Winv, lo, hi, Y, delta):
     return True
 
 
+@njit(cache=True)
+def _allocate_with_jets(B, mvec, lo_k, hi_k, W_delta, Lt, fixed, fixed_val, alloc_delta, alloc_ws,
+                        jets, on, jet_u, jet_ws, imax, delta, u, wsf_full, jws):
+    """(34) over ``[delta; u]`` with a column ``T_i e_i`` per jet axis below its hand-over.
+
+    The compiled twin of :func:`rlv_igc.allocation.augment_with_jets` and
+    :func:`~rlv_igc.allocation.allocate_active_set` (beyond the paper): the
+    surfaces' box ``lo_k, hi_k`` (rate box included), the throttles in
+    [-1, 1], the weight ``blockdiag(W_delta, diag(w_on))``; warm-started from
+    the last deflections and throttles. Writes ``delta`` (8), ``u`` (3, 0 for
+    the axes handed over), the active sets ``wsf_full`` (8) and ``jws`` (3);
+    returns ``(alloc code, iterations, residual)``.
+    """
+    n_on = 0
+    for i in range(3):
+        if on[i]:
+            n_on += 1
+    k = N_DELTA + n_on
+    Ba = np.zeros((3, k))
+    lo_a = np.empty(k)
+    hi_a = np.empty(k)
+    Wa = np.zeros((k, k))
+    fx = np.zeros(k, dtype=np.bool_)
+    fv = np.zeros(k)
+    axis = np.empty(n_on, dtype=np.int64)
+    for j in range(N_DELTA):
+        for i in range(3):
+            Ba[i, j] = B[i, j]
+        lo_a[j] = lo_k[j]
+        hi_a[j] = hi_k[j]
+        fx[j] = fixed[j]
+        fv[j] = fixed_val[j]
+        for q in range(N_DELTA):
+            Wa[j, q] = W_delta[j, q]
+    c = N_DELTA
+    for i in range(3):
+        if on[i]:
+            Ba[i, c] = jets[i]              # diag(T): ft*lbf per unit throttle
+            lo_a[c] = -1.0
+            hi_a[c] = 1.0
+            Wa[c, c] = jets[9 + i]          # the jets' stage-2 weight
+            axis[c - N_DELTA] = i
+            c += 1
+    free, A, b, lo_f, hi_f, H, hvec, s = reduce_problem(Ba, mvec, lo_a, hi_a, Wa, Lt, fx, fv)
+    nf = free.shape[0]
+    xw = np.empty(nf)
+    wsf = np.empty(nf, dtype=np.int8)
+    for j in range(nf):
+        f = free[j]
+        if f < N_DELTA:
+            xw[j] = alloc_delta[f]
+            a_ = alloc_ws[f]
+        else:
+            xw[j] = min(1.0, max(-1.0, jet_u[axis[f - N_DELTA]]))
+            a_ = jet_ws[axis[f - N_DELTA]]
+        wsf[j] = 1 if a_ > 0 else (-1 if a_ < 0 else 0)
+    acode = 0
+    it = 0
+    if nf > 0 and _interior_allocation(A, b, H, hvec, lo_f, hi_f, xw):
+        for j in range(nf):
+            wsf[j] = 0
+    elif nf > 0:
+        sc, it1, it2 = sls_solve(A, b, lo_f, hi_f, H, hvec, xw, wsf, imax, _RANK_TOL, _LAM_TOL)
+        it = it1 + it2
+        if sc != STATUS_OPTIMAL:
+            acode = 3
+    d_, residual, cost, bound = finish_allocation(Ba, mvec, Wa, Lt, free, fv, xw, lo_f, hi_f)
+    if acode == 0:
+        if s == 0.0:
+            acode = 2
+        elif residual / s <= ATTAIN_RTOL * bound:
+            acode = 0
+        else:
+            acode = 1
+    for j in range(N_DELTA):
+        delta[j] = d_[j]
+        wsf_full[j] = 0
+    for i in range(3):
+        u[i] = 0.0
+        jws[i] = 0
+    for j in range(n_on):
+        u[axis[j]] = d_[N_DELTA + j]
+    for j in range(nf):
+        f = free[j]
+        w_ = 1 if wsf[j] > 0 else (-1 if wsf[j] < 0 else 0)
+        if f < N_DELTA:
+            wsf_full[f] = w_
+        else:
+            jws[axis[f - N_DELTA]] = w_
+    return acode, it, residual
+
+
 # ----------------------------------------------------------------- the kernel
 @njit(cache=True)
 def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
                 lower, upper, W_delta, Winv, Lt, fixed, fixed_val, alloc_delta, alloc_ws, imax,
-                h_min, rec, k_cmd, act_q, act_state, rate, prev_cmd, x_err):
+                h_min, rec, k_cmd, act_q, act_state, rate, prev_cmd, x_err, jets, jets_truth,
+                jet_u, jet_ws):
     """Run ``N`` consecutive 5 ms samples of the closed loop (compiled).
 
     Parameters
     ----------
-    fn : ndarray of int64, shape (5,)
+    fn : ndarray of int64, shape (5,) or (8,)
         Addresses of the compiled ``rk4``, ``alloc``, ``path``, ``act`` and
-        ``rk4s`` functions (:attr:`rlv_igc.simulation.codegen.CompiledPlant.addresses`).
+        ``rk4s`` functions (:attr:`rlv_igc.simulation.codegen.CompiledPlant.addresses`),
+        with jets also ``rk4j``, ``rk4sj``, ``air``.
     x : ndarray, shape (12,)
         Truth state at ``t = k0 dt``; advanced in place.
     k0 : int
@@ -771,6 +894,14 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
         Navigation error of each sample: the controller and the allocator
         see ``x + x_err[k]`` (the navigated state), the truth flies ``x``;
         empty: they see the truth.
+    jets : ndarray, shape (12,) or (0,)
+        The nominal's reaction-control jets (beyond the paper,
+        :mod:`rlv_igc.vehicle.rcs`): torque limits (ft*lbf), q̄ hand-overs
+        (lbf/ft^2), Mach hand-overs, weights, 3 each; empty: no jets.
+    jets_truth : ndarray, shape (3,) or (0,)
+        The flown jets' torque limits, ft*lbf (the torque ``T u`` on the truth).
+    jet_u : ndarray, shape (3,); jet_ws : ndarray of int8, shape (3,)
+        The jets' last throttles and active set (warm start); updated in place.
 
     Returns
     -------
@@ -808,6 +939,12 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
     peak = np.empty(N_DELTA)
     xm = np.empty(N_STATE)              # the state the flight software sees
     err_on = x_err.shape[0] > 0
+    jets_on = jets.shape[0] > 0
+    air = np.empty(2)
+    on = np.zeros(3, dtype=np.bool_)
+    u = np.zeros(3)
+    jws = np.zeros(3, dtype=np.int8)
+    m_rcs = np.zeros(3)
     nfix = 0
     for j in range(N_DELTA):
         if fixed[j]:
@@ -850,7 +987,20 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
         acode = 0
         it = 0
         nf = N_DELTA
-        if nfix == 0 and _interior_allocation_full(B, mvec, Winv, lo_k, hi_k, Y, delta):
+        n_on = 0
+        if jets_on:                              # the jets below their hand-over (beyond the paper)
+            _c_air(fn[7], xm, air)               # the nominal's qbar and Mach at the navigated state
+            for i in range(3):
+                on[i] = air[0] < jets[3 + i] and air[1] > jets[6 + i]
+                if on[i]:
+                    n_on += 1
+        for i in range(3):
+            u[i] = 0.0
+        if n_on > 0:
+            acode, it, residual = _allocate_with_jets(B, mvec, lo_k, hi_k, W_delta, Lt, fixed,
+                                                      fixed_val, alloc_delta, alloc_ws, jets, on,
+                                                      jet_u, jet_ws, imax, delta, u, wsf_full, jws)
+        elif nfix == 0 and _interior_allocation_full(B, mvec, Winv, lo_k, hi_k, Y, delta):
             # unsaturated, no failures: the closed form of (34), no bound active
             residual = 0.0
             for i in range(3):
@@ -914,11 +1064,16 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
             # ideal surfaces: the jump from the last sample over dt (0 at the first sample)
             row[_C_DRATE + j] = 0.0 if math.isnan(prev_cmd[j]) else abs(delta[j] - prev_cmd[j]) / dt
         for i in range(3):                       # achieved moment M = M0 + B delta, eq. (33)
-            row[_C_MRCS + i] = 0.0               # no reaction-control jets in the kernel
             acc = M0[i]
             for j in range(N_DELTA):
                 acc += B[i, j] * delta[j]
+            if n_on > 0:                         # + the jets' T u, and their torque on the truth
+                acc += jets[i] * u[i]
+                m_rcs[i] = jets_truth[i] * u[i]
+            else:
+                m_rcs[i] = 0.0
             row[_C_M + i] = acc
+            row[_C_MRCS + i] = m_rcs[i]
         if acode >= 2:
             S[:] = S_save
             return STATUS_ALLOCATION, k
@@ -939,7 +1094,12 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
             for j in range(N_DELTA):
                 row[_C_DELTA + j] = stages[j]
                 row[_C_DRATE + j] = peak[j]
-            _c_rk4(fn[4], x, stages, t, params, xn)
+            if n_on > 0:
+                _c_rk4j(fn[6], x, stages, m_rcs, t, params, xn)
+            else:
+                _c_rk4(fn[4], x, stages, t, params, xn)
+        elif n_on > 0:
+            _c_rk4j(fn[5], x, delta, m_rcs, t, params, xn)
         else:
             _c_rk4(fn[0], x, delta, t, params, xn)
         for i in range(N_STATE):
@@ -950,6 +1110,9 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
             alloc_delta[j] = delta[j]
             alloc_ws[j] = wsf_full[j]
             prev_cmd[j] = delta[j]
+        for i in range(3):
+            jet_u[i] = u[i]
+            jet_ws[i] = jws[i] if n_on > 0 else 0
         if act_on:
             act_state[:] = a_next
         x[:] = xn
@@ -1186,7 +1349,8 @@ def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lo
         rate_kw = {}
         if rate_on and not np.isnan(prev_cmd).any():                           # the rate box
             rate_kw = {"delta_prev": prev_cmd.copy(), "rate_limit": rate, "dt": dt}
-        on = None if rcs is None else rcs.available(*plant.air_data(xm))     # the hand-overs
+        air = None if rcs is None else plant.air_data(xm)      # the nominal's qbar and Mach
+        on = None if rcs is None else rcs.available(*air)      # the jets below their hand-over
         n_on = 0 if on is None else int(on.sum())
         if warm_start is not None and np.shape(warm_start.delta) != (N_DELTA + n_on,):
             warm_start = None                   # a jet axis handed over: a new problem size
@@ -1198,7 +1362,7 @@ def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lo
         else:   # beyond the paper: (34) over [delta; u], a column per jet axis below its hand-over
             lo_s, hi_s = ((lower, upper) if not rate_kw else
                           rate_limited_box(lower, upper, rate_kw["delta_prev"], rate, dt))
-            Bj, lo_j, hi_j = rcs.columns(*plant.air_data(xm))
+            Bj, lo_j, hi_j = rcs.columns(*air)
             # the axes above their hand-over (box [0, 0]) are left out: the same optimum, and
             # with every axis handed over the problem is the surfaces' alone, bit for bit
             B_all, lo_a, hi_a, W_a = augment_with_jets(B, lo_s, hi_s, W_delta, Bj[:, on], lo_j[on],
@@ -1339,10 +1503,10 @@ class ClosedLoopKernel:
         casadi Functions called from Python (also the fallback when no C
         compiler is found); ``"numpy"``: the reference with
         :class:`NumpyPlant`. A nominal vehicle with reaction-control jets
-        (``nominal.rcs``, beyond the paper) flies ``"casadi"`` when
-        ``"compiled"`` is asked (a ``RuntimeWarning`` says so): the jets are
-        in the Python loop :func:`run_samples_reference` only, with the
-        casadi plant (``rk4j``, ``rk4sj``) or :class:`NumpyPlant`.
+        (``nominal.rcs``, beyond the paper) flies them in every backend:
+        the kernel's :func:`_allocate_with_jets` and the generated ``rk4j``,
+        ``rk4sj``, ``air`` (:data:`rlv_igc.simulation.codegen.JET_FUNCTIONS`),
+        or :func:`run_samples_reference`.
     verbose : bool, optional
         Print a line on stderr while compiling.
 
@@ -1366,10 +1530,13 @@ class ClosedLoopKernel:
         if backend not in ("compiled", "casadi", "numpy"):
             raise ValueError(f"backend must be 'compiled', 'casadi' or 'numpy'; found {backend!r}")
         self._rcs, self._rcs_truth = _jets(nominal, nominal if truth is None else truth)
-        if self._rcs is not None and backend == "compiled":
-            warnings.warn("reaction-control jets fly in the Python loop only: backend 'compiled' "
-                          "-> 'casadi'", RuntimeWarning, stacklevel=2)
-            backend = "casadi"
+        self._jet_data = (_NO_ACT if self._rcs is None else np.concatenate(
+            [self._rcs.torque_limit, self._rcs.qbar_handover, self._rcs.mach_handover,
+             self._rcs.weight]))
+        self._jets_truth = (_NO_ACT if self._rcs_truth is None
+                            else np.array(self._rcs_truth.torque_limit, dtype=float))
+        self._jet_u = np.zeros(3)
+        self._jet_ws = np.zeros(3, dtype=np.int8)
         if not isinstance(controller, AttitudeController):
             raise TypeError(f"controller must be an AttitudeController; found {type(controller).__name__}")
         self.dt = controller.dt
@@ -1473,8 +1640,8 @@ class ClosedLoopKernel:
         if warm_start is not None:
             if not isinstance(warm_start, AllocationResult):
                 raise TypeError(f"warm_start must be an AllocationResult; found {type(warm_start).__name__}")
-            self._alloc_delta[:] = warm_start.delta
-            self._alloc_ws[:] = np.sign(warm_start.active_set)
+            self._alloc_delta[:] = warm_start.delta[:N_DELTA]      # with jets: the surfaces'
+            self._alloc_ws[:] = np.sign(warm_start.active_set[:N_DELTA])
         for name, val, dst, n in (("actuator_state", actuator_state, self._act_state, N_ACT_STATE),
                                   ("delta_prev", delta_prev, self._prev_cmd, N_DELTA)):
             if val is not None:
@@ -1531,6 +1698,8 @@ class ClosedLoopKernel:
         self.plant = plant
         self._act_q = act_q
         self._rcs_truth = rcs_truth
+        self._jets_truth = (_NO_ACT if rcs_truth is None
+                            else np.array(rcs_truth.torque_limit, dtype=float))
 
     @property
     def t(self):
@@ -1584,7 +1753,8 @@ class ClosedLoopKernel:
                                     MAX_ITERATIONS, self.h_min, rec, self.k_cmd,
                                     _NO_ACT if self._act_q is None else self._act_q,
                                     self._act_state, self._rate, self._prev_cmd,
-                                    _NO_ERR if err is None else err)
+                                    _NO_ERR if err is None else err, self._jet_data, self._jets_truth,
+                                    self._jet_u, self._jet_ws)
         else:
             status, n, rec, self._warm = run_samples_reference(
                 self.plant, self.controller, self.x, self.k, Tc, Tcd, self.lower, self.upper, self.W_delta,
