@@ -9,13 +9,14 @@ and moment authority along it (rlv_igc.vehicle.history_authority). About 8 min o
 ``--jets`` flies, beyond the paper, the winged cone with the hydraulic actuators and the
 reaction-control jets (rlv_igc/data/rcs/orbiter_aft.toml: the Orbiter's aft jets and entry
 hand-overs) and, as a labelled sensitivity (not the Orbiter's schedule), the same jets kept on
-every axis to Mach 1; prints the jets' block of the summary (peak torque, time used, hand-over
+every axis to Mach 1 (``--only roll_kept`` / ``pitch_kept``: one axis kept, the others the
+Orbiter's); prints the jets' block of the summary (peak torque, time used, hand-over
 times) and the surfaces' peak rates and time rate-limited. Both flights of one named flight take
 about 50 s on one core (compiled kernel).
 ``--flight case1/-0.3`` (or ``case2/+0.3``...) picks another named flight.
 
     python tools/wingedcone_case1.py
-    python tools/wingedcone_case1.py --jets [--flight case1/+0.3] [--only orbiter|mach1]
+    python tools/wingedcone_case1.py --jets [--flight case1/+0.3] [--only orbiter|mach1|...]
 """
 
 import argparse
@@ -42,10 +43,16 @@ def flights():
 
 
 def jet_sets():
-    """The Orbiter's jets and hand-overs, and the sensitivity: every axis kept to Mach 1."""
+    """The Orbiter's jets and hand-overs, and the sensitivities (not the Orbiter's schedule):
+    every axis kept to Mach 1; only the roll, only the pitch axis kept (the others the Orbiter's)."""
     jets, _ = load_rcs()
+    q = jets.qbar_handover
     yield "orbiter", jets
     yield "mach1", ReactionControl(jets.torque_limit, np.full(3, 400.0), np.ones(3), jets.weight)
+    yield "roll_kept", ReactionControl(jets.torque_limit, [400.0, q[1], q[2]], [1.0, 0.0, 1.0],
+                                       jets.weight)
+    yield "pitch_kept", ReactionControl(jets.torque_limit, [q[0], 400.0, q[2]], [0.0, 1.0, 1.0],
+                                        jets.weight)
 
 
 def jet_flights(flight="case1/+0.3", only=None):
@@ -54,7 +61,7 @@ def jet_flights(flight="case1/+0.3", only=None):
     kw = dict(NAMED_FLIGHTS[flight])
     case = kw.pop("case")
     for label, jets in jet_sets():
-        if only is not None and label != only:
+        if label != only and (only is not None or label not in ("orbiter", "mach1")):
             continue
         v = load_vehicle(WINGED_CONE_VEHICLE_PATH).replace(actuators=act, rcs=jets)
         h = run(flight_case(case, vehicle=v, truth_vehicle=v,
@@ -93,7 +100,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--jets", action="store_true", help="the flights with reaction-control jets")
     ap.add_argument("--flight", default="case1/+0.3", help="named flight (with --jets)")
-    ap.add_argument("--only", choices=("orbiter", "mach1"), help="one jet set (with --jets)")
+    ap.add_argument("--only", choices=("orbiter", "mach1", "roll_kept", "pitch_kept"),
+                    help="one jet set (with --jets; default: orbiter and mach1)")
     args = ap.parse_args()
     if args.jets:
         for label, v, h in jet_flights(args.flight, args.only):
