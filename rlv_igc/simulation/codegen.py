@@ -87,7 +87,8 @@ from rlv_igc.errors import DimensionError, DomainError, NonFiniteError, Singular
 from rlv_igc.paper import DISTURBANCE_AMPLITUDE, DISTURBANCE_HALF_PERIODS, T_SAMPLE
 
 __all__ = [
-    "N_STATE", "N_DELTA", "N_HARMONICS", "CFLAGS", "GENERATOR_VERSION", "FUNCTIONS", "JET_FUNCTIONS",
+    "N_STATE", "N_DELTA", "N_HARMONICS", "CFLAGS", "GENERATOR_VERSION", "FUNCTIONS",
+    "JET_FUNCTIONS",
     "symbolic_disturbance", "parameter_layout", "truth_parameters", "plant_functions", "generate_c",
     "cache_dir", "compile_library", "TruthModel", "truth_model", "build_plant", "CasadiPlant",
     "CompiledPlant", "compiler_available",
@@ -517,7 +518,7 @@ def generate_c(functions):
 
 
 def _names(functions):
-    """:data:`FUNCTIONS`, then :data:`JET_FUNCTIONS` when the model has them (a nominal with jets)."""
+    """:data:`FUNCTIONS`, then :data:`JET_FUNCTIONS` if the model has them (a nominal with jets)."""
     return FUNCTIONS + tuple(n for n in JET_FUNCTIONS if n in functions)
 
 

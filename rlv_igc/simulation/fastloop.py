@@ -548,14 +548,16 @@ def _c_rk4(typingctx, addr, x, delta, t, p, out):
 
 @intrinsic
 def _c_rk4j(typingctx, addr, x, delta, m, t, p, out):
-    """Call ``int rk4j(double* x, double* delta, double* m_rcs, double t, double* p, double* out)``."""
+    """Call ``int rk4j(double* x, double* delta, double* m_rcs, double t, double* p, double* out)``.
+    """
     sig = types.int32(types.int64, x, delta, m, types.float64, p, out)
 
     def codegen(context, builder, signature, args):
         fnty = ir.FunctionType(_I32, [_DP, _DP, _DP, _DBL, _DP, _DP])
         fn = builder.inttoptr(args[0], fnty.as_pointer())
         a = signature.args
-        return builder.call(fn, [_data(context, builder, a[1], args[1]), _data(context, builder, a[2], args[2]),
+        return builder.call(fn, [_data(context, builder, a[1], args[1]),
+                                 _data(context, builder, a[2], args[2]),
                                  _data(context, builder, a[3], args[3]), args[4],
                                  _data(context, builder, a[5], args[5]),
                                  _data(context, builder, a[6], args[6])])
@@ -989,7 +991,7 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
         nf = N_DELTA
         n_on = 0
         if jets_on:                              # the jets below their hand-over (beyond the paper)
-            _c_air(fn[7], xm, air)               # the nominal's qbar and Mach at the navigated state
+            _c_air(fn[7], xm, air)               # the nominal's qbar, Mach at the navigated state
             for i in range(3):
                 on[i] = air[0] < jets[3 + i] and air[1] > jets[6 + i]
                 if on[i]:
@@ -1753,8 +1755,8 @@ class ClosedLoopKernel:
                                     MAX_ITERATIONS, self.h_min, rec, self.k_cmd,
                                     _NO_ACT if self._act_q is None else self._act_q,
                                     self._act_state, self._rate, self._prev_cmd,
-                                    _NO_ERR if err is None else err, self._jet_data, self._jets_truth,
-                                    self._jet_u, self._jet_ws)
+                                    _NO_ERR if err is None else err, self._jet_data,
+                                    self._jets_truth, self._jet_u, self._jet_ws)
         else:
             status, n, rec, self._warm = run_samples_reference(
                 self.plant, self.controller, self.x, self.k, Tc, Tcd, self.lower, self.upper, self.W_delta,
