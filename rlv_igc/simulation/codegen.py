@@ -83,11 +83,12 @@ from rlv_igc.vehicle import MomentModel, PerturbedAtmosphere, ScaledAero
 from rlv_igc.vehicle.constraints import dynamic_pressure, heat_rate, normal_load
 from rlv_igc.dynamics.actuators import N_ACT_PARAMS, N_ACT_STATE, actuator_step
 from rlv_igc.dynamics.six_dof import six_dof_rhs
-from rlv_igc.errors import DimensionError, NonFiniteError, SingularityError
+from rlv_igc.errors import DimensionError, DomainError, NonFiniteError, SingularityError
 from rlv_igc.paper import DISTURBANCE_AMPLITUDE, DISTURBANCE_HALF_PERIODS, T_SAMPLE
 
 __all__ = [
     "N_STATE", "N_DELTA", "N_HARMONICS", "CFLAGS", "GENERATOR_VERSION", "FUNCTIONS",
+    "JET_FUNCTIONS",
     "symbolic_disturbance", "parameter_layout", "truth_parameters", "plant_functions", "generate_c",
     "cache_dir", "compile_library", "TruthModel", "truth_model", "build_plant", "CasadiPlant",
     "CompiledPlant", "compiler_available",
@@ -108,6 +109,11 @@ CFLAGS = ("-O3", "-fPIC", "-shared")
 #: The generated functions, in the order of :attr:`CompiledPlant.addresses`
 #: (a new output is one more entry here and in :func:`plant_functions`).
 FUNCTIONS = ("rk4", "alloc", "path", "act", "rk4s")
+#: The functions of a nominal vehicle with reaction-control jets (beyond the paper), generated
+#: and compiled after :data:`FUNCTIONS` only for such a vehicle (addresses 5, 6, 7): the steps
+#: with the jets' torque and the nominal's air data. A vehicle without jets compiles the same
+#: library as before they existed.
+JET_FUNCTIONS = ("rk4j", "rk4sj", "air")
 _PREFIX = "rlv_fl"
 
 
@@ -408,15 +414,16 @@ def _plant_functions(kind, nominal, truth, dt, layout, size):
     ds, dp = layout["disturbance_scale"], layout["disturbance_phases"]
     s, phases = p[ds.start], [p[i] for i in range(dp.start, dp.stop)]
 
-    def f(xx, dd, tt):
-        return six_dof_rhs(xx, dd, tv, moment_extra=symbolic_disturbance(tt, phases, s),
+    def f(xx, dd, tt, mm=None):
+        dD = symbolic_disturbance(tt, phases, s)
+        return six_dof_rhs(xx, dd, tv, moment_extra=dD if mm is None else dD + mm,
                            inertia=I_true, inertia_inverse=I_inv)
 
-    def step(d0, d1, d2):
-        k1 = f(x, d0, t)                               # classical RK4, delta at the stage times
-        k2 = f(x + dt / 2 * k1, d1, t + dt / 2)
-        k3 = f(x + dt / 2 * k2, d1, t + dt / 2)
-        k4 = f(x + dt * k3, d2, t + dt)
+    def step(d0, d1, d2, mm=None):
+        k1 = f(x, d0, t, mm)                           # classical RK4, delta at the stage times
+        k2 = f(x + dt / 2 * k1, d1, t + dt / 2, mm)
+        k3 = f(x + dt / 2 * k2, d1, t + dt / 2, mm)
+        k4 = f(x + dt * k3, d2, t + dt, mm)
         return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
     x_next = step(delta, delta, delta)                 # ideal surfaces: delta held (ZOH)
@@ -441,7 +448,23 @@ def _plant_functions(kind, nominal, truth, dt, layout, size):
                                                              dynamic_pressure(h, V, tv),
                                                              normal_load(h, V, alpha, tv))],
                        ["x", "p"], ["path"])
-    return {"rk4": rk4, "alloc": alloc, "path": path, "act": act, "rk4s": rk4s, "layout": layout}
+    out = {"rk4": rk4, "alloc": alloc, "path": path, "act": act, "rk4s": rk4s, "layout": layout}
+    if nominal.rcs is not None:
+        # beyond the paper: the steps with the reaction-control jets' torque m_rcs (3, ft*lbf)
+        # held over the step and added to the moment of eqs. (7)-(9); and the nominal's air data
+        # for the hand-overs (JET_FUNCTIONS, generated only for a nominal with jets)
+        m = S.sym("m_rcs", 3)
+        out["rk4j"] = ca.Function(f"{_PREFIX}_rk4j", [x, delta, m, t, p],
+                                  [step(delta, delta, delta, m)],
+                                  ["x", "delta", "m_rcs", "t", "p"], ["x_next"])
+        out["rk4sj"] = ca.Function(f"{_PREFIX}_rk4sj", [x, stages, m, t, p],
+                                   [step(stages[0:N_DELTA], stages[N_DELTA:2 * N_DELTA],
+                                         stages[2 * N_DELTA:], m)],
+                                   ["x", "stages", "m_rcs", "t", "p"], ["x_next"])
+        out["air"] = ca.Function(f"{_PREFIX}_air", [x], [ca.vertcat(qbar, atm.mach(h, V))], ["x"],
+                                 ["air"])
+    return out
+
 
 
 _WRAPPER = r"""
@@ -479,11 +502,11 @@ def generate_c(functions):
     str
     """
     cg = ca.CodeGenerator(f"{_PREFIX}.c", {"with_header": False, "casadi_real": "double"})
-    for name in FUNCTIONS:
+    for name in _names(functions):
         cg.add(functions[name])
     out = [cg.dump(), "\n/* ---- flat wrappers (rlv_igc.simulation.codegen): plain pointers, work arrays on the "
                       "stack ---- */\n#define RLV_MAX(a, b) ((a) > (b) ? (a) : (b))\n"]
-    for name in FUNCTIONS:
+    for name in _names(functions):
         f = functions[name]
         ins, outs = _signature(f)
         params = [f"double {n}" if val else f"const double* {n}" for n, val in ins] + [f"double* {n}" for n in outs]
@@ -492,6 +515,11 @@ def generate_c(functions):
         out.append(_WRAPPER.format(p=_PREFIX, name=name, params=", ".join(params), assign=" ".join(assign),
                                    n_arg=f.sz_arg(), n_res=f.sz_res(), n_iw=f.sz_iw(), n_w=f.sz_w()))
     return "".join(out)
+
+
+def _names(functions):
+    """:data:`FUNCTIONS`, then :data:`JET_FUNCTIONS` if the model has them (a nominal with jets)."""
+    return FUNCTIONS + tuple(n for n in JET_FUNCTIONS if n in functions)
 
 
 def cache_dir():
@@ -619,14 +647,14 @@ class TruthModel:
         if self.library is not None:
             self._lib = ctypes.CDLL(str(self.library))
             self._c = {}
-            for name in FUNCTIONS:
+            for name in _names(functions):
                 fn = getattr(self._lib, f"{_PREFIX}_{name}_flat")
                 ins, outs = _signature(functions[name])
                 fn.argtypes = [ctypes.c_double if val else _DP for _n, val in ins] + [_DP] * len(outs)
                 fn.restype = ctypes.c_int
                 self._c[name] = fn
-            self.addresses = np.array([ctypes.cast(self._c[n], ctypes.c_void_p).value for n in FUNCTIONS],
-                                      dtype=np.int64)
+            self.addresses = np.array([ctypes.cast(self._c[n], ctypes.c_void_p).value
+                                       for n in _names(functions)], dtype=np.int64)
 
     @property
     def compiled(self):
@@ -787,10 +815,29 @@ class CasadiPlant:
         """``s`` multiplying Sect. 4's ``dD`` (1: the paper's, 0: none)."""
         return float(self.parameters[self.functions["layout"]["disturbance_scale"]][0])
 
-    def rk4(self, x, delta, t):
-        """One RK4 step from ``x`` at time ``t`` (s) with ``delta`` (rad) held."""
+    def rk4(self, x, delta, t, m_rcs=None):
+        """One RK4 step from ``x`` at time ``t`` (s) with ``delta`` (rad) held.
+
+        ``m_rcs`` (3,), optional: the reaction-control jets' torque, ft*lbf,
+        held over the step (``rk4j``; a nominal vehicle with jets only).
+        """
+        if m_rcs is not None:
+            out = self._jets("rk4j")(_vec("x", x, N_STATE), _vec("delta", delta, N_DELTA),
+                                     _vec("m_rcs", m_rcs, 3), float(t), self.parameters)
+            return np.array(out).ravel()
         out = self.functions["rk4"](_vec("x", x, N_STATE), _vec("delta", delta, N_DELTA), float(t), self.parameters)
         return np.array(out).ravel()
+
+    def _jets(self, name):
+        if name not in self.functions:
+            raise DomainError(f"this plant was built for a nominal vehicle without "
+                              f"reaction-control jets: no {name!r} function")
+        return self.functions[name]
+
+    def air_data(self, x):
+        """``(qbar (lbf/ft^2), Mach)`` of the nominal vehicle at ``x`` (the jets' hand-overs)."""
+        q, mach = np.array(self._jets("air")(_vec("x", x, N_STATE))).ravel()
+        return float(q), float(mach)
 
     def alloc_terms(self, x):
         """``(M0 (3,), B (3, 8))`` of eq. (33) for the nominal vehicle at ``x``, ft*lbf."""
@@ -803,8 +850,15 @@ class CasadiPlant:
                                     _vec("q", q, N_ACT_PARAMS))
         return tuple(np.array(o).ravel() for o in out)
 
-    def rk4_stages(self, x, stages, t):
-        """One RK4 step from ``x`` at ``t`` (s), the deflections ``stages`` (24,) per stage (``rk4s``)."""
+    def rk4_stages(self, x, stages, t, m_rcs=None):
+        """One RK4 step from ``x`` at ``t`` (s), the deflections ``stages`` (24,) per stage.
+
+        ``rk4s``; with ``m_rcs`` (as in :meth:`rk4`) ``rk4sj``.
+        """
+        if m_rcs is not None:
+            out = self._jets("rk4sj")(_vec("x", x, N_STATE), _vec("stages", stages, 3 * N_DELTA),
+                                      _vec("m_rcs", m_rcs, 3), float(t), self.parameters)
+            return np.array(out).ravel()
         out = self.functions["rk4s"](_vec("x", x, N_STATE), _vec("stages", stages, 3 * N_DELTA),
                                      float(t), self.parameters)
         return np.array(out).ravel()
@@ -819,7 +873,8 @@ class CompiledPlant(CasadiPlant):
 
     Same methods as :class:`CasadiPlant` (called through ctypes); the
     numba kernel calls the C functions directly through
-    :attr:`addresses` (:data:`FUNCTIONS`: ``rk4, alloc, path, act, rk4s``) with :attr:`parameters`.
+    :attr:`addresses` (:data:`FUNCTIONS`: ``rk4, alloc, path, act, rk4s``; with jets also
+    :data:`JET_FUNCTIONS`: ``rk4j, rk4sj, air``) with :attr:`parameters`.
 
     Attributes
     ----------
@@ -827,7 +882,7 @@ class CompiledPlant(CasadiPlant):
         The shared library (the model's: one per vehicle, not per run).
     compile_seconds : float
         Time the model spent compiling it (0 when it came from the cache).
-    addresses : ndarray of int64, shape (5,)
+    addresses : ndarray of int64, shape (5,) or (8,)
     """
 
     compiled = True
@@ -843,12 +898,25 @@ class CompiledPlant(CasadiPlant):
     def _p(a):
         return a.ctypes.data_as(_DP)
 
-    def rk4(self, x, delta, t):
+    def rk4(self, x, delta, t, m_rcs=None):
         x = np.ascontiguousarray(_vec("x", x, N_STATE))
         d = np.ascontiguousarray(_vec("delta", delta, N_DELTA))
         out = np.empty(N_STATE)
+        if m_rcs is not None:
+            self._jets("rk4j")
+            m = np.ascontiguousarray(_vec("m_rcs", m_rcs, 3))
+            self._c["rk4j"](self._p(x), self._p(d), self._p(m), float(t), self._p(self.parameters),
+                            self._p(out))
+            return out
         self._c["rk4"](self._p(x), self._p(d), float(t), self._p(self.parameters), self._p(out))
         return out
+
+    def air_data(self, x):
+        self._jets("air")
+        x = np.ascontiguousarray(_vec("x", x, N_STATE))
+        out = np.empty(2)
+        self._c["air"](self._p(x), self._p(out))
+        return float(out[0]), float(out[1])
 
     def alloc_terms(self, x):
         x = np.ascontiguousarray(_vec("x", x, N_STATE))
@@ -870,10 +938,16 @@ class CompiledPlant(CasadiPlant):
         self._c["act"](self._p(a), self._p(u), self._p(q), self._p(an), self._p(st), self._p(pk))
         return an, st, pk
 
-    def rk4_stages(self, x, stages, t):
+    def rk4_stages(self, x, stages, t, m_rcs=None):
         x = np.ascontiguousarray(_vec("x", x, N_STATE))
         d = np.ascontiguousarray(_vec("stages", stages, 3 * N_DELTA))
         out = np.empty(N_STATE)
+        if m_rcs is not None:
+            self._jets("rk4sj")
+            m = np.ascontiguousarray(_vec("m_rcs", m_rcs, 3))
+            self._c["rk4sj"](self._p(x), self._p(d), self._p(m), float(t), self._p(self.parameters),
+                             self._p(out))
+            return out
         self._c["rk4s"](self._p(x), self._p(d), float(t), self._p(self.parameters), self._p(out))
         return out
 

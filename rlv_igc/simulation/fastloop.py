@@ -68,7 +68,8 @@ from rlv_igc.allocation.two_stage import (
     _LAM_TOL,
     _RANK_TOL,
 )
-from rlv_igc.allocation.two_stage import allocate_active_set
+from rlv_igc.allocation.two_stage import allocate_active_set, rate_limited_box
+from rlv_igc.allocation.jets import augment_with_jets
 from rlv_igc.allocation.active_set import (
     STATUS_OPTIMAL,
     _chol_solve,
@@ -85,7 +86,7 @@ from rlv_igc.simulation.codegen import N_DELTA, N_STATE, build_plant
 from rlv_igc.vehicle.constraints import dynamic_pressure, heat_rate, normal_load
 from rlv_igc.control.controller import AttitudeController
 from rlv_igc.dynamics.six_dof import six_dof_rhs
-from rlv_igc.errors import DimensionError, NonFiniteError, SingularityError
+from rlv_igc.errors import DimensionError, DomainError, NonFiniteError, SingularityError
 from rlv_igc.paper import T_SAMPLE
 
 __all__ = [
@@ -125,14 +126,16 @@ _ALLOC_CODE = {v: k for k, v in ALLOC_CODES.items()}
 #: the first sample: the rate an ideal surface is asked for); with actuators
 #: (:mod:`rlv_igc.dynamics.actuators`) ``delta`` is the surface positions at
 #: t_k and ``delta_rate`` the largest |rate| of each surface over [t_k, t_k + dt].
-#: ``M`` is the allocator's moment ``M0 + B delta_cmd``.
+#: ``M`` is the allocator's moment ``M0 + B delta_cmd`` (plus the jets'); ``M_rcs``
+#: ft*lbf, the reaction-control jets' torque held over the sample (beyond the
+#: paper, :mod:`rlv_igc.vehicle.rcs`; 0 without jets).
 RECORD_FIELDS = (
     ("t", 1), ("x", 12), ("Theta_cmd", 3), ("Theta_cmd_dot", 3),
     ("omega_cmd", 3), ("omega_cmd_dot", 3), ("sigma_o", 3), ("sigma_i", 3),    # controller diagnostics,
     ("dF1_hat", 3), ("dF2_hat", 3), ("x2o", 3), ("x2i", 3),                    # contiguous, in diag order
     ("M_cmd", 3), ("M", 3), ("delta", 8), ("path", 3),
     ("alloc_status", 1), ("alloc_iterations", 1), ("alloc_residual", 1),
-    ("delta_cmd", 8), ("delta_rate", 8),
+    ("delta_cmd", 8), ("delta_rate", 8), ("M_rcs", 3),
 )
 RECORD_SLICES = {}
 _o = 0
@@ -154,6 +157,7 @@ assert RECORD_SLICES["x2i"].stop - _C_DIAG == 24
 _C_AST = RECORD_SLICES["alloc_status"].start
 _C_DCMD = RECORD_SLICES["delta_cmd"].start
 _C_DRATE = RECORD_SLICES["delta_rate"].start
+_C_MRCS = RECORD_SLICES["M_rcs"].start
 
 # ----------------------------------------------------------------- controller arrays
 # parameters (float64): gains, observer gains, dt, switches, differentiator, inertia
@@ -543,6 +547,37 @@ def _c_rk4(typingctx, addr, x, delta, t, p, out):
 
 
 @intrinsic
+def _c_rk4j(typingctx, addr, x, delta, m, t, p, out):
+    """Call ``int rk4j(double* x, double* delta, double* m_rcs, double t, double* p, double* out)``.
+    """
+    sig = types.int32(types.int64, x, delta, m, types.float64, p, out)
+
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(_I32, [_DP, _DP, _DP, _DBL, _DP, _DP])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        a = signature.args
+        return builder.call(fn, [_data(context, builder, a[1], args[1]),
+                                 _data(context, builder, a[2], args[2]),
+                                 _data(context, builder, a[3], args[3]), args[4],
+                                 _data(context, builder, a[5], args[5]),
+                                 _data(context, builder, a[6], args[6])])
+    return sig, codegen
+
+
+@intrinsic
+def _c_air(typingctx, addr, x, out):
+    """Call ``int air(double* x, double* out)`` at ``addr`` (the jets' qbar and Mach)."""
+    sig = types.int32(types.int64, x, out)
+
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(_I32, [_DP, _DP])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        a = signature.args
+        return builder.call(fn, [_data(context, builder, a[i], args[i]) for i in (1, 2)])
+    return sig, codegen
+
+
+@intrinsic
 def _c_alloc(typingctx, addr, x, M0, B):
     """Call ``int alloc(double* x, double* M0, double* B)`` at ``addr``."""
     sig = types.int32(types.int64, x, M0, B)
@@ -706,18 +741,112 @@ def _interior_allocation_full(B, m, Winv, lo, hi, Y, delta):
     return True
 
 
+@njit(cache=True)
+def _allocate_with_jets(B, mvec, lo_k, hi_k, W_delta, Lt, fixed, fixed_val, alloc_delta, alloc_ws,
+                        jets, on, jet_u, jet_ws, imax, delta, u, wsf_full, jws):
+    """(34) over ``[delta; u]`` with a column ``T_i e_i`` per jet axis below its hand-over.
+
+    The compiled twin of :func:`rlv_igc.allocation.augment_with_jets` and
+    :func:`~rlv_igc.allocation.allocate_active_set` (beyond the paper): the
+    surfaces' box ``lo_k, hi_k`` (rate box included), the throttles in
+    [-1, 1], the weight ``blockdiag(W_delta, diag(w_on))``; warm-started from
+    the last deflections and throttles. Writes ``delta`` (8), ``u`` (3, 0 for
+    the axes handed over), the active sets ``wsf_full`` (8) and ``jws`` (3);
+    returns ``(alloc code, iterations, residual)``.
+    """
+    n_on = 0
+    for i in range(3):
+        if on[i]:
+            n_on += 1
+    k = N_DELTA + n_on
+    Ba = np.zeros((3, k))
+    lo_a = np.empty(k)
+    hi_a = np.empty(k)
+    Wa = np.zeros((k, k))
+    fx = np.zeros(k, dtype=np.bool_)
+    fv = np.zeros(k)
+    axis = np.empty(n_on, dtype=np.int64)
+    for j in range(N_DELTA):
+        for i in range(3):
+            Ba[i, j] = B[i, j]
+        lo_a[j] = lo_k[j]
+        hi_a[j] = hi_k[j]
+        fx[j] = fixed[j]
+        fv[j] = fixed_val[j]
+        for q in range(N_DELTA):
+            Wa[j, q] = W_delta[j, q]
+    c = N_DELTA
+    for i in range(3):
+        if on[i]:
+            Ba[i, c] = jets[i]              # diag(T): ft*lbf per unit throttle
+            lo_a[c] = -1.0
+            hi_a[c] = 1.0
+            Wa[c, c] = jets[9 + i]          # the jets' stage-2 weight
+            axis[c - N_DELTA] = i
+            c += 1
+    free, A, b, lo_f, hi_f, H, hvec, s = reduce_problem(Ba, mvec, lo_a, hi_a, Wa, Lt, fx, fv)
+    nf = free.shape[0]
+    xw = np.empty(nf)
+    wsf = np.empty(nf, dtype=np.int8)
+    for j in range(nf):
+        f = free[j]
+        if f < N_DELTA:
+            xw[j] = alloc_delta[f]
+            a_ = alloc_ws[f]
+        else:
+            xw[j] = min(1.0, max(-1.0, jet_u[axis[f - N_DELTA]]))
+            a_ = jet_ws[axis[f - N_DELTA]]
+        wsf[j] = 1 if a_ > 0 else (-1 if a_ < 0 else 0)
+    acode = 0
+    it = 0
+    if nf > 0 and _interior_allocation(A, b, H, hvec, lo_f, hi_f, xw):
+        for j in range(nf):
+            wsf[j] = 0
+    elif nf > 0:
+        sc, it1, it2 = sls_solve(A, b, lo_f, hi_f, H, hvec, xw, wsf, imax, _RANK_TOL, _LAM_TOL)
+        it = it1 + it2
+        if sc != STATUS_OPTIMAL:
+            acode = 3
+    d_, residual, cost, bound = finish_allocation(Ba, mvec, Wa, Lt, free, fv, xw, lo_f, hi_f)
+    if acode == 0:
+        if s == 0.0:
+            acode = 2
+        elif residual / s <= ATTAIN_RTOL * bound:
+            acode = 0
+        else:
+            acode = 1
+    for j in range(N_DELTA):
+        delta[j] = d_[j]
+        wsf_full[j] = 0
+    for i in range(3):
+        u[i] = 0.0
+        jws[i] = 0
+    for j in range(n_on):
+        u[axis[j]] = d_[N_DELTA + j]
+    for j in range(nf):
+        f = free[j]
+        w_ = 1 if wsf[j] > 0 else (-1 if wsf[j] < 0 else 0)
+        if f < N_DELTA:
+            wsf_full[f] = w_
+        else:
+            jws[axis[f - N_DELTA]] = w_
+    return acode, it, residual
+
+
 # ----------------------------------------------------------------- the kernel
 @njit(cache=True)
 def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
                 lower, upper, W_delta, Winv, Lt, fixed, fixed_val, alloc_delta, alloc_ws, imax,
-                h_min, rec, k_cmd, act_q, act_state, rate, prev_cmd, x_err):
+                h_min, rec, k_cmd, act_q, act_state, rate, prev_cmd, x_err, jets, jets_truth,
+                jet_u, jet_ws):
     """Run ``N`` consecutive 5 ms samples of the closed loop (compiled).
 
     Parameters
     ----------
-    fn : ndarray of int64, shape (5,)
+    fn : ndarray of int64, shape (5,) or (8,)
         Addresses of the compiled ``rk4``, ``alloc``, ``path``, ``act`` and
-        ``rk4s`` functions (:attr:`rlv_igc.simulation.codegen.CompiledPlant.addresses`).
+        ``rk4s`` functions (:attr:`rlv_igc.simulation.codegen.CompiledPlant.addresses`),
+        with jets also ``rk4j``, ``rk4sj``, ``air``.
     x : ndarray, shape (12,)
         Truth state at ``t = k0 dt``; advanced in place.
     k0 : int
@@ -767,6 +896,14 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
         Navigation error of each sample: the controller and the allocator
         see ``x + x_err[k]`` (the navigated state), the truth flies ``x``;
         empty: they see the truth.
+    jets : ndarray, shape (12,) or (0,)
+        The nominal's reaction-control jets (beyond the paper,
+        :mod:`rlv_igc.vehicle.rcs`): torque limits (ft*lbf), q̄ hand-overs
+        (lbf/ft^2), Mach hand-overs, weights, 3 each; empty: no jets.
+    jets_truth : ndarray, shape (3,) or (0,)
+        The flown jets' torque limits, ft*lbf (the torque ``T u`` on the truth).
+    jet_u : ndarray, shape (3,); jet_ws : ndarray of int8, shape (3,)
+        The jets' last throttles and active set (warm start); updated in place.
 
     Returns
     -------
@@ -804,6 +941,12 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
     peak = np.empty(N_DELTA)
     xm = np.empty(N_STATE)              # the state the flight software sees
     err_on = x_err.shape[0] > 0
+    jets_on = jets.shape[0] > 0
+    air = np.empty(2)
+    on = np.zeros(3, dtype=np.bool_)
+    u = np.zeros(3)
+    jws = np.zeros(3, dtype=np.int8)
+    m_rcs = np.zeros(3)
     nfix = 0
     for j in range(N_DELTA):
         if fixed[j]:
@@ -846,7 +989,20 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
         acode = 0
         it = 0
         nf = N_DELTA
-        if nfix == 0 and _interior_allocation_full(B, mvec, Winv, lo_k, hi_k, Y, delta):
+        n_on = 0
+        if jets_on:                              # the jets below their hand-over (beyond the paper)
+            _c_air(fn[7], xm, air)               # the nominal's qbar, Mach at the navigated state
+            for i in range(3):
+                on[i] = air[0] < jets[3 + i] and air[1] > jets[6 + i]
+                if on[i]:
+                    n_on += 1
+        for i in range(3):
+            u[i] = 0.0
+        if n_on > 0:
+            acode, it, residual = _allocate_with_jets(B, mvec, lo_k, hi_k, W_delta, Lt, fixed,
+                                                      fixed_val, alloc_delta, alloc_ws, jets, on,
+                                                      jet_u, jet_ws, imax, delta, u, wsf_full, jws)
+        elif nfix == 0 and _interior_allocation_full(B, mvec, Winv, lo_k, hi_k, Y, delta):
             # unsaturated, no failures: the closed form of (34), no bound active
             residual = 0.0
             for i in range(3):
@@ -913,7 +1069,13 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
             acc = M0[i]
             for j in range(N_DELTA):
                 acc += B[i, j] * delta[j]
+            if n_on > 0:                         # + the jets' T u, and their torque on the truth
+                acc += jets[i] * u[i]
+                m_rcs[i] = jets_truth[i] * u[i]
+            else:
+                m_rcs[i] = 0.0
             row[_C_M + i] = acc
+            row[_C_MRCS + i] = m_rcs[i]
         if acode >= 2:
             S[:] = S_save
             return STATUS_ALLOCATION, k
@@ -934,7 +1096,12 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
             for j in range(N_DELTA):
                 row[_C_DELTA + j] = stages[j]
                 row[_C_DRATE + j] = peak[j]
-            _c_rk4(fn[4], x, stages, t, params, xn)
+            if n_on > 0:
+                _c_rk4j(fn[6], x, stages, m_rcs, t, params, xn)
+            else:
+                _c_rk4(fn[4], x, stages, t, params, xn)
+        elif n_on > 0:
+            _c_rk4j(fn[5], x, delta, m_rcs, t, params, xn)
         else:
             _c_rk4(fn[0], x, delta, t, params, xn)
         for i in range(N_STATE):
@@ -945,6 +1112,9 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
             alloc_delta[j] = delta[j]
             alloc_ws[j] = wsf_full[j]
             prev_cmd[j] = delta[j]
+        for i in range(3):
+            jet_u[i] = u[i]
+            jet_ws[i] = jws[i] if n_on > 0 else 0
         if act_on:
             act_state[:] = a_next
         x[:] = xn
@@ -986,33 +1156,45 @@ class NumpyPlant:
         self.disturbance_scale = float(disturbance_scale)
         self.disturbance_phases = tuple(float(p) for p in disturbance_phases)
 
-    def _f(self, x, delta, t):
+    def _f(self, x, delta, t, m_rcs=None):
         dD = self.disturbance_scale * paper_disturbance(t, self.disturbance_phases)
+        if m_rcs is not None:               # the jets' torque, added to eqs. (7)-(9)'s moment
+            dD = dD + m_rcs
         return six_dof_rhs(x, delta, self.truth, moment_extra=dD, inertia=self.inertia_true)
 
-    def rk4(self, x, delta, t):
-        """Classical RK4 step from ``x`` at ``t`` (s), ``delta`` (rad) held."""
+    def rk4(self, x, delta, t, m_rcs=None):
+        """Classical RK4 step from ``x`` at ``t`` (s), ``delta`` (rad) held.
+
+        ``m_rcs`` (3,), optional: the reaction-control jets' body torque,
+        ft*lbf, held over the step (beyond the paper; None: no jets).
+        """
         dt = self.dt
-        k1 = self._f(x, delta, t)
-        k2 = self._f(x + dt / 2 * k1, delta, t + dt / 2)
-        k3 = self._f(x + dt / 2 * k2, delta, t + dt / 2)
-        k4 = self._f(x + dt * k3, delta, t + dt)
+        k1 = self._f(x, delta, t, m_rcs)
+        k2 = self._f(x + dt / 2 * k1, delta, t + dt / 2, m_rcs)
+        k3 = self._f(x + dt / 2 * k2, delta, t + dt / 2, m_rcs)
+        k4 = self._f(x + dt * k3, delta, t + dt, m_rcs)
         return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
-    def rk4_stages(self, x, stages, t):
+    def rk4_stages(self, x, stages, t, m_rcs=None):
         """Classical RK4 step from ``x`` at ``t`` (s), the deflections at ``t``, ``t + dt/2``,
         ``t + dt``.
 
         ``stages`` (24,): the three deflection vectors (rad), e.g. the
-        actuators' positions (:meth:`actuate`).
+        actuators' positions (:meth:`actuate`); ``m_rcs`` as in :meth:`rk4`.
         """
         dt = self.dt
         d0, d1, d2 = stages[:N_DELTA], stages[N_DELTA:2 * N_DELTA], stages[2 * N_DELTA:]
-        k1 = self._f(x, d0, t)
-        k2 = self._f(x + dt / 2 * k1, d1, t + dt / 2)
-        k3 = self._f(x + dt / 2 * k2, d1, t + dt / 2)
-        k4 = self._f(x + dt * k3, d2, t + dt)
+        k1 = self._f(x, d0, t, m_rcs)
+        k2 = self._f(x + dt / 2 * k1, d1, t + dt / 2, m_rcs)
+        k3 = self._f(x + dt / 2 * k2, d1, t + dt / 2, m_rcs)
+        k4 = self._f(x + dt * k3, d2, t + dt, m_rcs)
         return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+    def air_data(self, x):
+        """``(qbar (lbf/ft^2), Mach)`` of the nominal vehicle at ``x``: the jets' hand-over test."""
+        v = self.nominal
+        h, V = float(x[0]), float(x[3])
+        return 0.5 * v.atmosphere.density(h) * V**2, float(v.atmosphere.mach(h, V))
 
     def actuate(self, a, u, q):
         """One sample of the surface actuators (:func:`rlv_igc.dynamics.actuators.actuator_step`).
@@ -1065,8 +1247,9 @@ def record_views(rec):
 def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lower, upper,
                           W_delta=None, W_m=None, failed=None, stuck=None, warm_start=None,
                           h_min=-math.inf, rec=None, k_cmd=(0.0, 0.0, 0.0), max_iterations=MAX_ITERATIONS,
-                          act_q=None, act_state=None, rate=None, prev_cmd=None, x_err=None):
-    """The readable Python loop that :func:`run_samples` compiles.
+                          act_q=None, act_state=None, rate=None, prev_cmd=None, x_err=None,
+                          rcs=None, rcs_truth=None):
+    """The readable Python loop that :func:`run_samples` compiles (and, beyond it, the jets).
 
     Parameters
     ----------
@@ -1106,6 +1289,16 @@ def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lo
     x_err : array_like, shape (N, 12), optional
         Navigation error of each sample: the controller and the allocator
         see ``x + x_err[k]``, the truth flies ``x`` (None: they see the truth).
+    rcs : ReactionControl, optional
+        The nominal vehicle's reaction-control jets (beyond the paper,
+        :mod:`rlv_igc.vehicle.rcs`): three more effector columns of (34)
+        below their hand-overs (:func:`rlv_igc.allocation.augment_with_jets`,
+        q̄ and Mach from the plant's ``air_data`` at the navigated state);
+        the plant's ``rk4``/``rk4_stages`` take their torque (``m_rcs``).
+        None: the surfaces alone (the paper's problem, unchanged).
+    rcs_truth : ReactionControl, optional
+        The flown jets, whose ``torque`` of the allocated throttles acts
+        on the truth (default ``rcs``).
 
     Returns
     -------
@@ -1113,7 +1306,7 @@ def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lo
     n_done : int
     rec : ndarray
     warm_start : AllocationResult or None
-        The last successful allocation.
+        The last successful allocation (with jets: of the augmented problem).
 
     Notes
     -----
@@ -1158,37 +1351,60 @@ def run_samples_reference(plant, controller, x, k0, Theta_cmd, Theta_cmd_dot, lo
         rate_kw = {}
         if rate_on and not np.isnan(prev_cmd).any():                           # the rate box
             rate_kw = {"delta_prev": prev_cmd.copy(), "rate_limit": rate, "dt": dt}
-        res = allocate_active_set(B, M_cmd - M0, lower, upper, W_delta, W_m, failed=failed, stuck=stuck,
-                                  warm_start=warm_start, max_iterations=max_iterations,
-                                  **rate_kw)                                   # eq. (34)
+        air = None if rcs is None else plant.air_data(xm)      # the nominal's qbar and Mach
+        on = None if rcs is None else rcs.available(*air)      # the jets below their hand-over
+        n_on = 0 if on is None else int(on.sum())
+        if warm_start is not None and np.shape(warm_start.delta) != (N_DELTA + n_on,):
+            warm_start = None                   # a jet axis handed over: a new problem size
+        if n_on == 0:                           # the paper's problem (34), surfaces alone
+            res = allocate_active_set(B, M_cmd - M0, lower, upper, W_delta, W_m, failed=failed,
+                                      stuck=stuck, warm_start=warm_start,
+                                      max_iterations=max_iterations, **rate_kw)     # eq. (34)
+            delta, m_rcs, B_all = res.delta, None, B
+        else:   # beyond the paper: (34) over [delta; u], a column per jet axis below its hand-over
+            lo_s, hi_s = ((lower, upper) if not rate_kw else
+                          rate_limited_box(lower, upper, rate_kw["delta_prev"], rate, dt))
+            Bj, lo_j, hi_j = rcs.columns(*air)
+            # the axes above their hand-over (box [0, 0]) are left out: the same optimum, and
+            # with every axis handed over the problem is the surfaces' alone, bit for bit
+            B_all, lo_a, hi_a, W_a = augment_with_jets(B, lo_s, hi_s, W_delta, Bj[:, on], lo_j[on],
+                                                       hi_j[on], rcs.weight[on])
+            res = allocate_active_set(B_all, M_cmd - M0, lo_a, hi_a, W_a, W_m, failed=failed,
+                                      stuck=stuck, warm_start=warm_start,
+                                      max_iterations=max_iterations)
+            delta, u = res.delta[:N_DELTA], np.zeros(3)
+            u[on] = res.delta[N_DELTA:]
+            m_rcs = (rcs if rcs_truth is None else rcs_truth).torque(u)       # on the truth
         row[_C_AST] = _ALLOC_CODE[res.status]
         row[_C_AST + 1] = res.iterations
         row[_C_AST + 2] = res.residual
-        row[RECORD_SLICES["delta_cmd"]] = res.delta
-        row[RECORD_SLICES["delta"]] = res.delta
+        row[RECORD_SLICES["delta_cmd"]] = delta
+        row[RECORD_SLICES["delta"]] = delta
         row[RECORD_SLICES["delta_rate"]] = (                                   # ideal: jump / dt
-            0.0 if prev_cmd is None or np.isnan(prev_cmd).any() else np.abs(res.delta - prev_cmd) / dt)
-        row[RECORD_SLICES["M"]] = M0 + B @ res.delta
+            0.0 if prev_cmd is None or np.isnan(prev_cmd).any() else np.abs(delta - prev_cmd) / dt)
+        row[RECORD_SLICES["M"]] = M0 + B_all @ res.delta
+        row[RECORD_SLICES["M_rcs"]] = 0.0 if m_rcs is None else m_rcs
         if not res.success:
             return STATUS_ALLOCATION, k, rec, warm_start
         row[RECORD_SLICES["path"]] = plant.path(x)
+        jets = {} if m_rcs is None else {"m_rcs": m_rcs}
         try:
             if act_q is None:
-                xn = plant.rk4(x, res.delta, t)                                # delta held (ideal)
+                xn = plant.rk4(x, delta, t, **jets)                            # delta held (ideal)
             else:
-                a_cur = (initial_actuator_state(res.delta) if np.isnan(act_state[0])   # at rest at
+                a_cur = (initial_actuator_state(delta) if np.isnan(act_state[0])   # at rest at
                          else act_state.copy())                                  # the first sample
-                a_next, stages, peak = plant.actuate(a_cur, res.delta, act_q)
+                a_next, stages, peak = plant.actuate(a_cur, delta, act_q)
                 row[RECORD_SLICES["delta"]] = stages[:N_DELTA]
                 row[RECORD_SLICES["delta_rate"]] = peak
-                xn = plant.rk4_stages(x, stages, t)
+                xn = plant.rk4_stages(x, stages, t, **jets)
         except (NonFiniteError, ValueError, ArithmeticError):
             return STATUS_NONFINITE, k, rec, warm_start
         if not np.all(np.isfinite(xn)):
             return STATUS_NONFINITE, k, rec, warm_start
         warm_start = res
         if prev_cmd is not None:
-            prev_cmd[:] = res.delta
+            prev_cmd[:] = delta
         if act_q is not None:
             act_state[:] = a_next
         x[:] = xn
@@ -1288,7 +1504,11 @@ class ClosedLoopKernel:
         the C plant; ``"casadi"``: :func:`run_samples_reference` with the
         casadi Functions called from Python (also the fallback when no C
         compiler is found); ``"numpy"``: the reference with
-        :class:`NumpyPlant`.
+        :class:`NumpyPlant`. A nominal vehicle with reaction-control jets
+        (``nominal.rcs``, beyond the paper) flies them in every backend:
+        the kernel's :func:`_allocate_with_jets` and the generated ``rk4j``,
+        ``rk4sj``, ``air`` (:data:`rlv_igc.simulation.codegen.JET_FUNCTIONS`),
+        or :func:`run_samples_reference`.
     verbose : bool, optional
         Print a line on stderr while compiling.
 
@@ -1311,6 +1531,14 @@ class ClosedLoopKernel:
                  disturbance_phases=(0.0, 0.0), rate_limited=True):
         if backend not in ("compiled", "casadi", "numpy"):
             raise ValueError(f"backend must be 'compiled', 'casadi' or 'numpy'; found {backend!r}")
+        self._rcs, self._rcs_truth = _jets(nominal, nominal if truth is None else truth)
+        self._jet_data = (_NO_ACT if self._rcs is None else np.concatenate(
+            [self._rcs.torque_limit, self._rcs.qbar_handover, self._rcs.mach_handover,
+             self._rcs.weight]))
+        self._jets_truth = (_NO_ACT if self._rcs_truth is None
+                            else np.array(self._rcs_truth.torque_limit, dtype=float))
+        self._jet_u = np.zeros(3)
+        self._jet_ws = np.zeros(3, dtype=np.int8)
         if not isinstance(controller, AttitudeController):
             raise TypeError(f"controller must be an AttitudeController; found {type(controller).__name__}")
         self.dt = controller.dt
@@ -1414,8 +1642,8 @@ class ClosedLoopKernel:
         if warm_start is not None:
             if not isinstance(warm_start, AllocationResult):
                 raise TypeError(f"warm_start must be an AllocationResult; found {type(warm_start).__name__}")
-            self._alloc_delta[:] = warm_start.delta
-            self._alloc_ws[:] = np.sign(warm_start.active_set)
+            self._alloc_delta[:] = warm_start.delta[:N_DELTA]      # with jets: the surfaces'
+            self._alloc_ws[:] = np.sign(warm_start.active_set[:N_DELTA])
         for name, val, dst, n in (("actuator_state", actuator_state, self._act_state, N_ACT_STATE),
                                   ("delta_prev", delta_prev, self._prev_cmd, N_DELTA)):
             if val is not None:
@@ -1468,8 +1696,12 @@ class ClosedLoopKernel:
                                 compile=(self.backend == "compiled"), verbose=verbose,
                                 disturbance_phases=phases)
         act_q = actuator_parameters(truth, self.dt)
+        _, rcs_truth = _jets(self.nominal, truth)
         self.plant = plant
         self._act_q = act_q
+        self._rcs_truth = rcs_truth
+        self._jets_truth = (_NO_ACT if rcs_truth is None
+                            else np.array(rcs_truth.torque_limit, dtype=float))
 
     @property
     def t(self):
@@ -1523,19 +1755,29 @@ class ClosedLoopKernel:
                                     MAX_ITERATIONS, self.h_min, rec, self.k_cmd,
                                     _NO_ACT if self._act_q is None else self._act_q,
                                     self._act_state, self._rate, self._prev_cmd,
-                                    _NO_ERR if err is None else err)
+                                    _NO_ERR if err is None else err, self._jet_data,
+                                    self._jets_truth, self._jet_u, self._jet_ws)
         else:
             status, n, rec, self._warm = run_samples_reference(
                 self.plant, self.controller, self.x, self.k, Tc, Tcd, self.lower, self.upper, self.W_delta,
                 self.W_m, self.failed, self.stuck, self._warm, self.h_min, rec, self.k_cmd,
                 act_q=self._act_q, act_state=self._act_state, rate=self._rate,
-                prev_cmd=self._prev_cmd, x_err=err)
+                prev_cmd=self._prev_cmd, x_err=err, rcs=self._rcs, rcs_truth=self._rcs_truth)
         self.k += int(n)
         return IntervalResult(int(status), int(n), rec)
 
 
 _NO_ACT = np.zeros(0)   # act_q of ideal surfaces
 _NO_ERR = np.zeros((0, N_STATE))    # x_err of ideal navigation
+
+
+def _jets(nominal, truth):
+    """``(nominal.rcs, truth.rcs)``: both None, or both jets (the truth's fly what is allocated)."""
+    if (nominal.rcs is None) != (truth.rcs is None):
+        raise DomainError(
+            f"the nominal and the truth vehicle must both have reaction-control jets or neither; "
+            f"found nominal.rcs {type(nominal.rcs).__name__}, truth.rcs {type(truth.rcs).__name__}")
+    return nominal.rcs, truth.rcs
 
 
 def _check_x_err(x_err, N):
