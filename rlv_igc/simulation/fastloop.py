@@ -742,6 +742,37 @@ def _interior_allocation_full(B, m, Winv, lo, hi, Y, delta):
 
 
 @njit(cache=True)
+def _solve_reduced(B, mvec, W, Lt, free, fixed_val, A, b, lo_f, hi_f, H, hvec, s, xw, wsf, imax):
+    """The reduced problem of (34), warm-started at ``xw``/``wsf``: the interior closed form, or
+    the active set (``sls_solve``), then the full solution and its attainment code.
+
+    One step shared by the surfaces-only and the jets' allocation; ``wsf`` is updated in place.
+    Returns ``(alloc code, iterations, solution, residual)``: code 0 attained, 1 not attained,
+    2 no authority (``s == 0``), 3 the active set did not converge.
+    """
+    nf = free.shape[0]
+    acode = 0
+    it = 0
+    if nf > 0 and _interior_allocation(A, b, H, hvec, lo_f, hi_f, xw):
+        for j in range(nf):               # interior: no bound in the working set
+            wsf[j] = 0
+    elif nf > 0:
+        sc, it1, it2 = sls_solve(A, b, lo_f, hi_f, H, hvec, xw, wsf, imax, _RANK_TOL, _LAM_TOL)
+        it = it1 + it2
+        if sc != STATUS_OPTIMAL:
+            acode = 3
+    d_, residual, cost, bound = finish_allocation(B, mvec, W, Lt, free, fixed_val, xw, lo_f, hi_f)
+    if acode == 0:
+        if s == 0.0:
+            acode = 2
+        elif residual / s <= ATTAIN_RTOL * bound:   # as two_stage._finish: no overflow
+            acode = 0
+        else:
+            acode = 1
+    return acode, it, d_, residual
+
+
+@njit(cache=True)
 def _allocate_with_jets(B, mvec, lo_k, hi_k, W_delta, Lt, fixed, fixed_val, alloc_delta, alloc_ws,
                         jets, on, jet_u, jet_ws, imax, delta, u, wsf_full, jws):
     """(34) over ``[delta; u]`` with a column ``T_i e_i`` per jet axis below its hand-over.
@@ -797,24 +828,8 @@ def _allocate_with_jets(B, mvec, lo_k, hi_k, W_delta, Lt, fixed, fixed_val, allo
             xw[j] = min(1.0, max(-1.0, jet_u[axis[f - N_DELTA]]))
             a_ = jet_ws[axis[f - N_DELTA]]
         wsf[j] = 1 if a_ > 0 else (-1 if a_ < 0 else 0)
-    acode = 0
-    it = 0
-    if nf > 0 and _interior_allocation(A, b, H, hvec, lo_f, hi_f, xw):
-        for j in range(nf):
-            wsf[j] = 0
-    elif nf > 0:
-        sc, it1, it2 = sls_solve(A, b, lo_f, hi_f, H, hvec, xw, wsf, imax, _RANK_TOL, _LAM_TOL)
-        it = it1 + it2
-        if sc != STATUS_OPTIMAL:
-            acode = 3
-    d_, residual, cost, bound = finish_allocation(Ba, mvec, Wa, Lt, free, fv, xw, lo_f, hi_f)
-    if acode == 0:
-        if s == 0.0:
-            acode = 2
-        elif residual / s <= ATTAIN_RTOL * bound:
-            acode = 0
-        else:
-            acode = 1
+    acode, it, d_, residual = _solve_reduced(Ba, mvec, Wa, Lt, free, fv, A, b, lo_f, hi_f, H, hvec,
+                                             s, xw, wsf, imax)
     for j in range(N_DELTA):
         delta[j] = d_[j]
         wsf_full[j] = 0
@@ -1036,23 +1051,9 @@ def run_samples(fn, x, k0, dt, params, P, S, Theta_cmd, Theta_cmd_dot,
                 xw[j] = alloc_delta[free[j]]
                 a_ = alloc_ws[free[j]]
                 wsf[j] = 1 if a_ > 0 else (-1 if a_ < 0 else 0)
-            if nf > 0 and _interior_allocation(A, b, H, hvec, lo_f, hi_f, xw):
-                for j in range(nf):           # interior: no bound in the working set
-                    wsf[j] = 0
-            elif nf > 0:
-                sc, it1, it2 = sls_solve(A, b, lo_f, hi_f, H, hvec, xw, wsf, imax, _RANK_TOL, _LAM_TOL)
-                it = it1 + it2
-                if sc != STATUS_OPTIMAL:
-                    acode = 3
-            d_, residual, cost, bound = finish_allocation(B, mvec, W_delta, Lt, free, fixed_val, xw, lo_f, hi_f)
+            acode, it, d_, residual = _solve_reduced(B, mvec, W_delta, Lt, free, fixed_val, A, b,
+                                                     lo_f, hi_f, H, hvec, s, xw, wsf, imax)
             delta[:] = d_
-            if acode == 0:
-                if s == 0.0:
-                    acode = 2
-                elif residual / s <= ATTAIN_RTOL * bound:   # as two_stage._finish: no overflow
-                    acode = 0
-                else:
-                    acode = 1
             for j in range(N_DELTA):
                 wsf_full[j] = 0
             for j in range(nf):

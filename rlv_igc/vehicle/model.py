@@ -494,49 +494,42 @@ def load_vehicle(path=None):
         raise DataFileError(f"{path}: {e}") from None
 
 
-def _actuators(raw, path, sources):
-    """The ``[actuator]`` section: None (ideal surfaces, the default) or SecondOrderActuators."""
-    model = raw.get("actuator", {}).get("model", "ideal")
-    if model == "ideal":
-        extra = sorted(k for k in raw.get("actuator", {}) if k != "model")
+def _optional_section(raw, path, sources, section, off, on, build):
+    """An optional effector section ``[section]``: None for ``model = off`` (the default), else
+    ``build(values)`` from its ``VEHICLE_FIELDS`` (``required == section``) for ``model = on``."""
+    model = raw.get(section, {}).get("model", off)
+    if model == off:
+        extra = sorted(k for k in raw.get(section, {}) if k != "model")
         if extra:
-            raise DataFileError(f"{path}: [actuator] model = 'ideal' takes no numbers; found "
-                                f"{extra} (set model = 'second_order' to use them)")
+            raise DataFileError(f"{path}: [{section}] model = '{off}' takes no numbers; found "
+                                f"{extra} (set model = '{on}' to use them)")
         return None
-    if model != "second_order":
-        raise DataFileError(f"{path}: [actuator] model must be 'ideal' or 'second_order'; "
+    if model != on:
+        raise DataFileError(f"{path}: [{section}] model must be '{off}' or '{on}'; "
                             f"found {model!r}")
     vals = {}
     for f in VEHICLE_FIELDS:
-        if f.required == "actuator":
+        if f.required == section:
             vals[f.name], sources[f.name] = _entry(raw, f.name, path)
     try:
-        return SecondOrderActuators(vals["actuator.natural_frequency"], vals["actuator.damping"],
-                                    vals["actuator.rate_limit"])
+        return build(vals)
     except (DomainError, NonFiniteError, InputTypeError, DimensionError) as e:
         raise DataFileError(f"{path}: {e}") from None
+
+
+def _actuators(raw, path, sources):
+    """The ``[actuator]`` section: None (ideal surfaces, the default) or SecondOrderActuators."""
+    return _optional_section(raw, path, sources, "actuator", "ideal", "second_order",
+                             lambda v: SecondOrderActuators(v["actuator.natural_frequency"],
+                                                            v["actuator.damping"],
+                                                            v["actuator.rate_limit"]))
 
 
 def _rcs(raw, path, sources):
     """The ``[rcs]`` section: None (no jets, the default) or ReactionControl."""
-    model = raw.get("rcs", {}).get("model", "none")
-    if model == "none":
-        extra = sorted(k for k in raw.get("rcs", {}) if k != "model")
-        if extra:
-            raise DataFileError(f"{path}: [rcs] model = 'none' takes no numbers; found {extra} "
-                                f"(set model = 'jets' to use them)")
-        return None
-    if model != "jets":
-        raise DataFileError(f"{path}: [rcs] model must be 'none' or 'jets'; found {model!r}")
-    vals = {}
-    for f in VEHICLE_FIELDS:
-        if f.required == "rcs":
-            vals[f.name], sources[f.name] = _entry(raw, f.name, path)
-    try:
-        return ReactionControl(*(vals[f"rcs.{k}"] for k in ("torque_limit", "qbar_handover",
-                                                            "mach_handover", "weight")))
-    except (DomainError, NonFiniteError, InputTypeError, DimensionError) as e:
-        raise DataFileError(f"{path}: {e}") from None
+    return _optional_section(raw, path, sources, "rcs", "none", "jets",
+                             lambda v: ReactionControl(*(v[f"rcs.{k}"] for k in (
+                                 "torque_limit", "qbar_handover", "mach_handover", "weight"))))
 
 
 def load_rcs(path=None):
