@@ -443,7 +443,9 @@ LABELS = {"heat_rate": "heat rate / limit",
 
 def _p(e):
     lo, hi = e["interval"]
-    return f"{e['k']}/{e['n']} ({100 * lo:.2f}–{100 * hi:.2f} %)"
+    if e["k"] == 0:
+        return f"0/{e['n']} (< {100 * hi:.2f} %)"
+    return f"{e['k']}/{e['n']} ({100 * lo:.1f}–{100 * hi:.1f} %)"
 
 
 def _q(r):
@@ -461,10 +463,14 @@ display(Markdown(
     f"{100 * s_t['clopper_pearson'][0]:.1f}–{100 * s_t['clopper_pearson'][1]:.1f} %; "
     f"stops: {st.stop_reasons(TAIL_ROWS)}"))
 LEVELS = (0.95, 1.0, 1.01)
-Table(["quantity", "runs", "no value", "median", "99th percentile (95 % CI)",
-       "largest", *(f"above {lv:g}: runs (95 % CI)" for lv in LEVELS)],
-      [[LABELS[r["quantity"]], r["n"], r["missing"], f"{r['median']:.4f}", _q(r),
-        f"{r['max']:.4f}", *(_p(r["exceed"][lv]) for lv in LEVELS)] for r in TAILS])
+no_value = [f"{LABELS[r['quantity']]} {r['missing']}" for r in TAILS
+            if r["quantity"] in st.TAIL_TOLERANCES]
+display(Markdown("Runs without a value (no $h_f$ crossing), counted above every "
+                 "level: " + ", ".join(no_value)))
+Table(["quantity", "median", "99th pct. (95 % CI)", "largest",
+       *(f"above {lv:g} (95 % CI)" for lv in LEVELS)],
+      [[LABELS[r["quantity"]], f"{r['median']:.4f}", _q(r), f"{r['max']:.4f}",
+        *(_p(r["exceed"][lv]) for lv in LEVELS)] for r in TAILS])
 
 # %% tags=["remove-cell"]
 tails = {r["quantity"]: r for r in TAILS}
