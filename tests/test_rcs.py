@@ -312,3 +312,24 @@ def test_vehicle_without_jets_generates_the_same_functions():
     jets = codegen.plant_functions(V0.replace(rcs=JETS))
     assert codegen._names(jets) == codegen.FUNCTIONS + codegen.JET_FUNCTIONS
     assert "rlv_fl_rk4j_flat" in codegen.generate_c(jets)
+
+
+def test_jet_schedules_change_only_the_kept_axes_handovers():
+    from rlv_igc.vehicle import JET_SCHEDULES, jet_schedule, realistic_vehicle
+
+    orbiter = jet_schedule("orbiter")
+    np.testing.assert_array_equal(orbiter.qbar_handover, JETS.qbar_handover)
+    np.testing.assert_array_equal(orbiter.mach_handover, JETS.mach_handover)
+    kept = {"mach1": {0, 1, 2}, "roll_kept": {0}, "pitch_kept": {1}}
+    for name in JET_SCHEDULES[1:]:
+        j = jet_schedule(name)
+        np.testing.assert_array_equal(j.torque_limit, JETS.torque_limit)
+        np.testing.assert_array_equal(j.weight, JETS.weight)
+        for axis in range(3):
+            on_at_200_mach2 = bool(j.available(200.0, 2.0)[axis])
+            assert on_at_200_mach2 == (axis in kept[name] or axis == 2), (name, axis)
+            assert not j.available(50.0, 0.99)[axis]      # 50 psf, below Mach 1: every axis off
+    v = realistic_vehicle()
+    assert v.actuators is not None and type(v.moments).__name__ == "TableMomentModel"
+    np.testing.assert_array_equal(v.rcs.qbar_handover, jet_schedule("pitch_kept").qbar_handover)
+    assert realistic_vehicle(None).rcs is None

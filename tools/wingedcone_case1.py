@@ -25,8 +25,8 @@ import numpy as np
 
 from rlv_igc.simulation.engine import run
 from rlv_igc.simulation.runs import NAMED_FLIGHTS, flight_case
-from rlv_igc.vehicle import (WINGED_CONE_VEHICLE_PATH, ReactionControl, history_authority,
-                             load_actuators, load_rcs, load_vehicle)
+from rlv_igc.vehicle import (JET_SCHEDULES, WINGED_CONE_VEHICLE_PATH, history_authority,
+                             jet_schedule, load_actuators, load_vehicle)
 
 
 def flights():
@@ -45,14 +45,8 @@ def flights():
 def jet_sets():
     """The Orbiter's jets and hand-overs, and the sensitivities (not the Orbiter's schedule):
     every axis kept to Mach 1; only the roll, only the pitch axis kept (the others the Orbiter's)."""
-    jets, _ = load_rcs()
-    q = jets.qbar_handover
-    yield "orbiter", jets
-    yield "mach1", ReactionControl(jets.torque_limit, np.full(3, 400.0), np.ones(3), jets.weight)
-    yield "roll_kept", ReactionControl(jets.torque_limit, [400.0, q[1], q[2]], [1.0, 0.0, 1.0],
-                                       jets.weight)
-    yield "pitch_kept", ReactionControl(jets.torque_limit, [q[0], 400.0, q[2]], [0.0, 1.0, 1.0],
-                                        jets.weight)
+    for label in JET_SCHEDULES:
+        yield label, jet_schedule(label)
 
 
 def jet_flights(flight="case1/+0.3", only=None):

@@ -7,7 +7,9 @@ units (:mod:`~rlv_igc.vehicle.units`; the fields are :mod:`~rlv_igc.vehicle.sche
 :data:`WINGED_CONE_VEHICLE_PATH` is an alternative vehicle (not the default)
 whose moment tables come from a public source, NASA's winged cone
 (:mod:`~rlv_igc.vehicle.wingedcone`); :func:`trim_and_authority` gives the
-pitch trim and the surfaces' moment reach along a flight.
+pitch trim and the surfaces' moment reach along a flight;
+:func:`realistic_vehicle` flies it with hydraulic actuators and reaction-control
+jets (:mod:`~rlv_igc.vehicle.effectors`, beyond the paper).
 :func:`deck_from_csv` turns a CSV of coefficients into an aero deck
 (:mod:`~rlv_igc.vehicle.deck`, loaded on first use so that ``python -m
 rlv_igc.vehicle.deck`` runs it cleanly).
@@ -35,6 +37,7 @@ from rlv_igc.vehicle.data_dir import DATA_DIR
 from rlv_igc.vehicle.schema import VEHICLE_FIELDS, DECK_TABLES, render_markdown as render_schema
 from rlv_igc.vehicle.wingedcone import WINGED_CONE_VEHICLE_PATH, WINGED_CONE_DECK_PATH
 from rlv_igc.vehicle.authority import Authority, trim_and_authority, history_authority
+from rlv_igc.vehicle.effectors import JET_SCHEDULES, jet_schedule, realistic_vehicle
 
 __all__ = [
     "Vehicle", "HeatingModel", "load_vehicle", "load_actuators", "DEFAULT_VEHICLE_PATH",
@@ -46,6 +49,7 @@ __all__ = [
     "inertia_matrix", "perturbed_inertia", "DATA_DIR", "SecondOrderActuators",
     "VEHICLE_FIELDS", "DECK_TABLES", "render_schema", "deck_from_csv", "deck_to_csv",
     "WINGED_CONE_VEHICLE_PATH", "WINGED_CONE_DECK_PATH", "Authority", "trim_and_authority", "history_authority",
+    "JET_SCHEDULES", "jet_schedule", "realistic_vehicle",
 ]
 
 
