@@ -30,11 +30,13 @@ def rng():
 def built_book(tmp_path_factory):
     """The book built from scratch by the real jupyter-book 1.x, executing every notebook.
 
-    The build runs as the README says (``-W``: a warning fails it), in a
-    fresh output folder, so its jupyter-cache is empty and every notebook is
-    executed by the current code (``execute_notebooks: cache`` in
-    ``book/_config.yml``). Used by ``tests/test_book.py`` and
-    ``tests/test_publish.py``; returns the ``_build/html`` folder.
+    The build runs as the README says (``tools/build_book.py``: the notebooks
+    executed two at a time into jupyter-book's own cache, then ``jupyter-book
+    build`` with ``-W``, a warning fails it), in a fresh output folder, so the
+    cache starts empty and every notebook is executed by the current code.
+    jupyter-book must find every notebook in that cache (it executes none
+    itself: the two read each notebook alike). Used by ``tests/test_book.py``
+    and ``tests/test_publish.py``; returns the ``_build/html`` folder.
     """
     import subprocess
     import sys
@@ -42,15 +44,15 @@ def built_book(tmp_path_factory):
 
     root = Path(__file__).resolve().parents[1]
     out = tmp_path_factory.mktemp("book")
-    jb = Path(sys.executable).with_name("jupyter-book")
-    cmd = [str(jb), "build", str(root), "--config", "book/_config.yml",
-           "--toc", "book/_toc.yml", "--path-output", str(out), "-W", "-n", "--keep-going"]
+    cmd = [sys.executable, str(root / "tools" / "build_book.py"), "--path-output", str(out),
+           "-W", "-n", "--keep-going"]
     # Without MPLBACKEND (the suite sets it to Agg) each kernel selects the
     # inline backend; with Agg the executed notebooks would hold no figure images.
     env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
     res = subprocess.run(cmd, cwd=root, capture_output=True, text=True, timeout=3600, env=env)
-    assert res.returncode == 0, f"jupyter-book build failed:\n{res.stdout[-4000:]}\n{res.stderr[-4000:]}"
+    assert res.returncode == 0, f"the book build failed:\n{res.stdout[-4000:]}\n{res.stderr[-4000:]}"
     assert (out / "_build" / ".jupyter_cache").is_dir(), "the build did not execute the notebooks (cache mode)"
+    assert "jupyter-book executed 0 notebook(s) itself" in res.stdout, res.stdout[-2000:]
     return out / "_build" / "html"
 
 

@@ -36,11 +36,12 @@ if [[ -z "$bin" && -x "$root/.venv/bin/jupyter-book" ]]; then bin="$root/.venv/b
 tool() { if [[ -n "$bin" ]]; then echo "$bin/$1"; else command -v "$1"; fi; }
 
 if [[ $build == 1 ]]; then
-  # From scratch: no execution cache, warnings are errors. Without MPLBACKEND
-  # the kernels use the inline backend (with MPLBACKEND=Agg they keep no figures).
+  # From scratch: no execution cache, warnings are errors (tools/build_book.py: the
+  # notebooks two at a time, then jupyter-book). Without MPLBACKEND the kernels use
+  # the inline backend (with MPLBACKEND=Agg they keep no figures).
   unset MPLBACKEND
   rm -rf "$root/_build"
-  (cd "$root" && "$(tool jupyter-book)" build . --config book/_config.yml --toc book/_toc.yml -W -n --keep-going)
+  (cd "$root" && "$(tool python)" tools/build_book.py -W -n --keep-going)
   html="$root/_build/html"
 fi
 for f in index.html notebooks/results.html; do
