@@ -11,7 +11,7 @@ import numpy as np
 
 from rlv_igc.errors import DimensionError
 
-__all__ = ["error_norm", "settling_time", "steady_residual"]
+__all__ = ["error_norm", "settling_time", "steady_residual", "oscillation"]
 
 
 def error_norm(t, err):
@@ -105,3 +105,46 @@ def steady_residual(t, err, t_from):
     if not window.any():
         raise ValueError(f"t_from must be <= the last time {float(np.asarray(t)[-1])}; found {t_from}")
     return float(mag[window].max())
+
+
+def oscillation(t, x, window):
+    """Dominant frequency and standard deviation of a signal over a time window.
+
+    The peak of the amplitude spectrum of ``x - mean(x)`` (the zero frequency
+    left out) over the uniformly sampled window; its resolution is
+    ``1 / (window length)``.
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Times, s, uniformly spaced.
+    x : array_like, shape (N,)
+        The signal (any unit).
+    window : (float, float)
+        ``t0 <= t < t1``, s.
+
+    Returns
+    -------
+    frequency : float
+        Hz.
+    std : float
+        Standard deviation of ``x`` in the window, unit of ``x``.
+
+    Examples
+    --------
+    >>> t = np.arange(0.0, 10.0, 0.005)
+    >>> f, s = oscillation(t, 3.0 + np.sin(2 * np.pi * 1.5 * t), (0.0, 10.0))
+    >>> round(f, 2), round(s, 3)
+    (1.5, 0.707)
+    """
+    t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
+    if t.ndim != 1 or x.shape != t.shape:
+        raise DimensionError(f"t and x must be 1-D of one length; found {t.shape}, {x.shape}")
+    k = (t >= window[0]) & (t < window[1])
+    if k.sum() < 4:
+        raise ValueError(f"fewer than 4 samples in the window {window}")
+    y = x[k] - x[k].mean()
+    dt = float(np.mean(np.diff(t[k])))
+    amp = np.abs(np.fft.rfft(y))
+    f = np.fft.rfftfreq(y.size, dt)
+    return float(f[1 + np.argmax(amp[1:])]), float(y.std())

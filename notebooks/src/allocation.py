@@ -19,8 +19,8 @@
 import numpy as np
 import matplotlib.pyplot as plt
 from myst_nb import glue
-from rlv_igc.vehicle import load_vehicle
-from rlv_igc.allocation.sweeps import named_sweep
+from rlv_igc.vehicle import load_vehicle, realistic_vehicle
+from rlv_igc.allocation.sweeps import named_sweep, rate_limited_sequence_data
 from rlv_igc.figures import Table
 from rlv_igc.figures import allocation as fa
 
@@ -158,3 +158,76 @@ SWEEPS = {"pitch": pitch, "roll": roll, "roll, REO lost": roll_failed,
 Table(["sweep", "reach, ft*lbf", "one-axis sum, ft*lbf", "reach / sum"],
       [[name, f"{d['reach']:.4g}", f"{d['reach_uncoupled']:.4g}",
         f"{d['reach'] / d['reach_uncoupled']:.2f}"] for name, d in SWEEPS.items()])
+
+# %% [markdown]
+# ## Rate-limited allocation, and the jets as extra effectors (beyond the paper)
+#
+# With actuators in the loop ({doc}`vehicle_model`, *The effectors*) a
+# surface moves at most its rate limit times the 5 ms sample. The allocator
+# therefore solves (34) on the box of one sample, the limits (31)
+# intersected with $\boldsymbol\delta_{\rm prev} \pm \dot\delta_{\max}\Delta t$
+# ({py:func}`rlv_igc.allocation.rate_limited_box`; Härkegård 2003, ch. 5,
+# QCAT's rate-limited `umin`/`umax`). The sequence below is on the realistic
+# vehicle ({py:func}`rlv_igc.vehicle.realistic_vehicle`: the winged cone's
+# tables at $\bar q$ = {glue:text}`rl_qbar:g` lbf/ft², Mach {glue:text}`rl_mach:g`,
+# $\alpha$ = {glue:text}`rl_alpha:g`°, its deck's edge). It starts
+# from the pitch trim, {glue:text}`rl_trim:.1f`° on the six pitch surfaces. At
+# the first sample the demand steps to {glue:text}`rl_roll_x:g` times the
+# trimmed roll reach ({glue:text}`rl_reach:,.0f` ft·lbf, pitch held at its trim)
+# and to a pitch moment of {glue:text}`rl_pitch:,.0f` ft·lbf, and holds.
+# Sample by sample the elevons and rudders run at their 20°/s and the flaps
+# at their 5°/s bound, until the elevons meet the −40° position limit.
+# With the jets ({py:func}`rlv_igc.allocation.augment_with_jets`; at this
+# $\bar q$ the roll jets are handed over, the pitch and yaw jets fly) the
+# pitch demand is met from the first sample and the yaw the elevons couple
+# in is cancelled. The roll, which only the surfaces give here, grows at the
+# elevons' rate limit in both, and faster with the jets, because the rudders
+# then roll instead of cancelling the elevons' yaw
+# ({numref}`fig-allocation-rate-limited`).
+
+# %%
+realistic = realistic_vehicle()
+seq = rate_limited_sequence_data(realistic)
+seq_jets = rate_limited_sequence_data(realistic, jets=True)
+show("rate_limited", fa.draw_rate_limited_sequence(seq, seq_jets))
+
+# %% tags=["remove-cell"]
+for key, value in {"rl_qbar": 100.0, "rl_mach": 10.0, "rl_alpha": 15.0,
+                   "rl_trim": float(np.rad2deg(seq["delta_trim"][0])),
+                   "rl_roll_x": 1.5, "rl_reach": seq["roll_reach"],
+                   "rl_pitch": float(seq["demand"][1]),
+                   "rl_n": int(seq["t"].size), "rl_dt_ms": 1e3 * seq["dt"],
+                   "rl_box_fast": float(np.rad2deg(seq["rate_limit"][0] * seq["dt"])),
+                   "rl_box_flap": float(np.rad2deg(seq["rate_limit"][4] * seq["dt"])),
+                   }.items():
+    glue(key, value, display=False)
+
+# %% [markdown]
+# ```{glue:figure} rate_limited
+# :name: fig-allocation-rate-limited
+#
+# **Rate-limited allocation (34), {glue:text}`rl_n:d` samples of
+# {glue:text}`rl_dt_ms:g` ms on the realistic vehicle.** (a) The deflections
+# of the active set (coloured) and of the cvxpy reference (dotted black),
+# surfaces alone, and the −40° limit. Each sample's box is
+# $\boldsymbol\delta_{\rm prev} \pm \dot\delta_{\max}\Delta t$
+# ({glue:text}`rl_box_fast:g`° for the elevons and rudders,
+# {glue:text}`rl_box_flap:g`° for the flaps) within ±40°: the straight
+# segments are surfaces at their rate bound, the flat ones at a position
+# limit or at rest. (b) The total
+# moment about each axis (base moment included) against the demand (dashed):
+# the surfaces alone (thin) and with the jets (wide pale). (c) The jets'
+# throttles. *What differs from the paper:* the paper's surfaces are ideal
+# and its vehicle has no jets; this figure is beyond the paper.
+# ```
+
+# %% tags=["nbval-check-output"]
+Table(["effectors", "samples", "with a surface at its rate bound",
+       "with a surface at its position limit", "active set vs cvxpy < 1e-6 rad",
+       "cvxpy refusals", "roll at the end, ft*lbf", "pitch at the end, ft*lbf",
+       "|yaw| at the end, ft*lbf"],
+      [[name, d["t"].size, int((d["at_rate"] > 0).sum()),
+        int((d["at_position"] > 0).sum()), d["max_difference"] < 1e-6,
+        d["cvx_refusals"], f"{d['moment'][-1, 0]:,.0f}", f"{d['moment'][-1, 1]:,.0f}",
+        f"{abs(d['moment'][-1, 2]):,.0f}"]
+       for name, d in (("surfaces", seq), ("surfaces and jets", seq_jets))])

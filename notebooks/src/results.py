@@ -65,6 +65,7 @@ from rlv_igc.paper import (
     REPORTED,
     STOP_TOLERANCE,
 )
+from rlv_igc.metrics import oscillation
 from rlv_igc.simulation.runs import named_flight
 
 
@@ -502,3 +503,190 @@ Table(["flight", "stop", "at t, s", "updates", "load factor > 1.02 x limit",
 # measured $\Delta T_i$, its vehicle or a treatment of (13) that the text
 # does not spell out (errata C2) damps the switch transients there.
 # ```
+
+# %% [markdown]
+# ## Beyond the paper: Figs. 4(d) and 5 on the realistic vehicle
+#
+# In the flights above no surface leaves ±{glue:text}`delta_max:.1f`° of
+# neutral and the surfaces are ideal (issue 19). The named flights
+# `case1/+0.3/realistic` and `case2/+0.3/realistic` fly the same Case 1 and
+# Case 2 ($1.3I$, the same options) on the realistic vehicle of
+# {doc}`vehicle_model` (*The effectors*), in the truth and in the flight
+# software: the winged cone's moment tables (NASA TM-102610), second-order
+# hydraulic actuators with rate limits of 20°/s (elevons, rudders) and 5°/s
+# (body flaps), and the Orbiter's aft reaction-control jets with the pitch
+# jets kept on to Mach 1 (a sensitivity, not the Orbiter's schedule:
+# {doc}`../book/wingedcone_moments`). The allocation (34) runs on the
+# rate-limited box of each sample, with the jets as three more effectors
+# ({doc}`allocation`). **This section is beyond the paper**; nothing above
+# it changes.
+
+# %%
+REALISTIC = ("case1/+0.3/realistic", "case2/+0.3/realistic")
+real = {name: named_flight(name) for name in REALISTIC}
+r1 = real["case1/+0.3/realistic"]
+f4r = fc.fig4d_effector_moments(real)
+show("fig4d_realistic", f4r)
+show("fig5_realistic", fc.fig5_actuated(real))
+show("rates_realistic", fc.surface_rates({"case1/+0.3/realistic": r1}))
+
+# %% tags=["remove-cell"]
+sr1, sr2 = (real[n].meta["summary"] for n in REALISTIC)
+act1 = sr1["actuator"]
+WINDOW = f4r["window"]
+freq, m_std = oscillation(r1.t, r1.M_cmd[:, 1], WINDOW)
+num("rl_tf1", sr1["flight_time_s"])
+num("rl_tf2", sr2["flight_time_s"])
+num("rl_dh1", sr1["terminal_error"]["at_stop"]["h_ft"])
+num("rl_dV1", sr1["terminal_error"]["at_stop"]["V_ftps"])
+num("rl_dg1", sr1["terminal_error"]["at_stop"]["gamma_deg"])
+num("rl_dh2", sr2["terminal_error"]["at_stop"]["h_ft"])
+num("rl_dV2", sr2["terminal_error"]["at_stop"]["V_ftps"])
+num("rl_dg2", sr2["terminal_error"]["at_stop"]["gamma_deg"])
+num("rl_delta_max", sr1["max_deflection_deg"])
+num("rl_rudder_max", np.rad2deg(np.abs(r1.delta[:, 6:]).max()))
+num("rl_trim_end", np.rad2deg(r1.delta[-1, 4]))
+num("rl_trim_start", np.rad2deg(r1.delta[0, 4]))
+num("rl_rate_elevon", max(act1["peak_rate_deg_s"][:4]))
+num("rl_rate_flap", max(act1["peak_rate_deg_s"][4:6]))
+num("rl_flap_limited", act1["time_rate_limited_s"][4])
+num("rl_flap_limited_pct", 100 * act1["time_rate_limited_s"][4] / sr1["flight_time_s"])
+num("rl_flap_limited2", sr2["actuator"]["time_rate_limited_s"][4])
+num("rl_elevon_limited", max(act1["time_rate_limited_s"][:4]))
+num("rl_rudder_limited", act1["time_rate_limited_s"][6])
+num("rl_lag", max(act1["max_position_error_deg"]))
+pitch_surfaces = np.rad2deg(np.abs(r1.delta[:, :6]))
+num("rl_trim_lo", pitch_surfaces.min())
+num("rl_trim_hi", pitch_surfaces.max())
+rate1 = np.asarray(r1.channels["delta_rate"])
+limit1 = np.deg2rad(act1["rate_limit_deg_s"])
+at_limit = rate1 >= (1 - 1e-9) * limit1        # the summary's test (RATE_LIMITED_RTOL)
+num("rl_fast_last", max(r1.t[at_limit[:, j]].max() for j in (0, 1, 2, 3, 6, 7)))
+num("rl_freq", freq)
+num("rl_mstd", m_std)
+num("rl_w0", WINDOW[0])
+num("rl_w1", WINDOW[1])
+num("rl_err_alpha", sr1["max_tracking_error_deg"]["alpha"])
+num("rl_err_sigma", sr1["max_tracking_error_deg"]["sigma"])
+num("rl_jet_yaw_peak", sr1["rcs"]["peak_torque_ftlbf"][2])
+num("rl_jet_pitch_peak", sr1["rcs"]["peak_torque_ftlbf"][1])
+num("rl_jet_yaw_limit", sr1["rcs"]["torque_limit_ftlbf"][2])
+num("rl_jet_pitch_limit", sr1["rcs"]["torque_limit_ftlbf"][1])
+num("rl_M_peak_paper", max(np.max(np.abs(d["M"])) for d in f4.values()
+                           if isinstance(d, dict) and "M" in d))
+num("rl_M_peak", max(np.max(np.abs(real[n].M_cmd)) for n in REALISTIC))
+
+# %% tags=["nbval-check-output"]
+# meets (35) and the flight time at 0.1 s; the errors at the stop, see the text
+Table(["flight", "stop", "flight time, s", "(35) met", "max |delta|, deg",
+       "largest surface rate / its limit"],
+      [[name, s["stop_reason"], f"{s['flight_time_s']:.1f}", s["meets_taem_tolerance"],
+        f"{s['max_deflection_deg']:.0f}",
+        f"{max(np.divide(a['peak_rate_deg_s'], a['rate_limit_deg_s'])):.2f}"]
+       for name, s, a in ((n, h.meta["summary"], h.meta["summary"]["actuator"])
+                          for n, h in real.items())])
+
+# %% [markdown]
+# Both flights meet (35): Case 1 at {glue:text}`rl_tf1:.1f` s
+# ($|\Delta h|$ = {glue:text}`rl_dh1:.1f` ft, $|\Delta V|$ =
+# {glue:text}`rl_dV1:.2f` ft/s, $|\Delta\gamma|$ = {glue:text}`rl_dg1:.4f`°)
+# and Case 2 at {glue:text}`rl_tf2:.1f` s ({glue:text}`rl_dh2:.1f` ft,
+# {glue:text}`rl_dV2:.2f` ft/s, {glue:text}`rl_dg2:.4f`°). The attitude
+# errors after 20 s stay below {glue:text}`rl_err_alpha:.3f`° in $\alpha$ and
+# {glue:text}`rl_err_sigma:.3f`° in $\sigma$. {numref}`fig-sect4-4d-realistic`
+# shows the moments, {numref}`fig-sect4-5-realistic` the deflections and
+# {numref}`fig-sect4-rates-realistic` the rates.
+#
+# ```{glue:figure} fig4d_realistic
+# :name: fig-sect4-4d-realistic
+#
+# **Fig. 4(d) on the realistic vehicle (beyond the paper): the control
+# moments**, Case 1 (blue) and Case 2 (red, dashed), $1.3I$. (d1)–(d3)
+# The moment the attitude law demands, $M^*$ (wide pale), and the moment
+# the effectors realise (thin: the winged cone's tables at the surfaces'
+# flown positions plus the jets' torque, every 0.1 s). (d4)–(d6) Case 1 over
+# {glue:text}`rl_w0:g`–{glue:text}`rl_w1:g` s at every 5 ms sample: the
+# demand, the moment of the allocated deflections (34) (dotted) and the
+# realised one. (d7)–(d9) The jets' torque. *What differs from the paper:*
+# the moments do not settle near zero after the bank modulation as in the
+# paper's figure and in {numref}`fig-sect4-4`. The demand oscillates at
+# {glue:text}`rl_freq:.1f` Hz for the whole flight, with a standard
+# deviation of {glue:text}`rl_mstd:,.0f` ft·lbf in pitch, and the realised
+# moment follows it a fraction of a cycle late (d4–d6). This is a limit cycle
+# of the rate loop through the actuators' lag and the flaps' rate limit
+# (the flaps sit at their 5°/s limit for {glue:text}`rl_flap_limited_pct:.0f` %
+# of Case 1). The attitude stays within hundredths of a degree of its
+# command. The largest demand is {glue:text}`rl_M_peak:,.0f` ft·lbf,
+# against {glue:text}`rl_M_peak_paper:,.0f` ft·lbf in {numref}`fig-sect4-4`.
+# The roll jets never fly: the entry starts above their 10 lbf/ft²
+# hand-over. The yaw jets work during the bank modulation (up to
+# {glue:text}`rl_jet_yaw_peak:,.0f` of {glue:text}`rl_jet_yaw_limit:,.0f`
+# ft·lbf) and the pitch jets up to {glue:text}`rl_jet_pitch_peak:,.0f` of
+# {glue:text}`rl_jet_pitch_limit:,.0f` ft·lbf, during the bank modulation and
+# again from about 600 s, where the pitch surfaces sit at their −40° limit.
+# ```
+#
+# ```{glue:figure} fig5_realistic
+# :name: fig-sect4-5-realistic
+#
+# **Fig. 5 on the realistic vehicle (beyond the paper): the eight
+# deflections**, allocated by (34) (wide pale) and flown by the actuators
+# (thin), Case 1 (blue) and Case 2 (red, dashed), $1.3I$; black lines: the
+# ±40° limits of (31). *What differs from the paper and from
+# {numref}`fig-sect4-5`:* the elevons and body flaps carry the winged cone's
+# pitch trim, from {glue:text}`rl_trim_start:.1f`° (trailing edge up) at the
+# entry to {glue:text}`rl_trim_end:.1f`° at the end, where they reach the
+# −40° limit ({glue:text}`rl_delta_max:.1f`° at most). The deck is held at its
+# 15° edge in $\alpha$, so these are its edge values, not data at the flown
+# $\alpha$ ({doc}`vehicle_model`). The rudders stay within
+# ±{glue:text}`rl_rudder_max:.1f`°. The flown positions lag the allocated
+# ones by at most {glue:text}`rl_lag:.2f`°, too little to see at this scale.
+# ```
+#
+# ```{glue:figure} rates_realistic
+# :name: fig-sect4-rates-realistic
+#
+# **The surface rates of Case 1 on the realistic vehicle (beyond the paper)**:
+# the largest |rate| of each surface over each 5 ms sample, against its rate
+# limit (black line). The {glue:text}`rl_freq:.1f` Hz oscillation of
+# {numref}`fig-sect4-4d-realistic` fills the band under each curve's upper
+# edge. Elevons and rudders reach their 20°/s limit during the bank
+# modulation only, the last time at {glue:text}`rl_fast_last:.0f` s (the
+# elevons for {glue:text}`rl_elevon_limited:.1f` s in all,
+# the rudders {glue:text}`rl_rudder_limited:.1f` s). The body flaps run at
+# their 5°/s for {glue:text}`rl_flap_limited:.0f` s of the flight (Case 2:
+# {glue:text}`rl_flap_limited2:.0f` s). No rate exceeds its limit: the
+# largest are {glue:text}`rl_rate_elevon:.2f`°/s (elevons) and
+# {glue:text}`rl_rate_flap:.2f`°/s (flaps). The paper's surfaces are ideal,
+# and it shows no rates.
+# ```
+#
+# Per surface, Case 1 (the summary's `actuator` block): the time at the rate
+# limit, and the time the allocator's rate-limited box was binding.
+
+# %%
+display(Table(["surface", "rate limit, deg/s", "largest rate, deg/s",
+               "at the rate limit, s", "allocation at its rate box, s",
+               "max |delta|, deg", "max |delta - delta_cmd|, deg"],
+              fc.actuator_rows(r1)))
+# the jets (the summary's rcs block): hand-over "q-bar psf / Mach"
+Table(["jets", "torque limit, ft*lbf", "flown below q-bar / above Mach",
+       "largest torque, ft*lbf", "used, s", "at the limit, s", "last used, s",
+       "impulse, ft*lbf*s"], fc.jet_rows(r1))
+
+# %% [markdown]
+# **What differs from the paper's figures, and why.** The paper's
+# deflections stay within a few degrees and its moments settle after the
+# bank modulation; ours did too on the surrogate vehicle
+# ({numref}`fig-sect4-5`). On the realistic vehicle the pitch surfaces carry
+# {glue:text}`rl_trim_lo:.0f`–{glue:text}`rl_trim_hi:.0f`° of trim, and its
+# surfaces are 5 to 15 times less effective than the surrogate's
+# ({doc}`vehicle_model`, {doc}`../book/wingedcone_moments`). The rate limits and
+# the actuators' lag make the attitude loop's moment demand oscillate at
+# {glue:text}`rl_freq:.1f` Hz with the flaps on their rate limit.
+# The loop still tracks its attitude commands and meets (35). A limit cycle
+# of this kind is what rate saturation is known to cause. Removing it would
+# take an inner loop designed with the actuators in it (a lower inner-loop
+# bandwidth, or a command filter on $\omega^*$), which the paper's loop does
+# not have and this page does not attempt. Without the jets the same loop
+# departs in the first seconds ({doc}`attitude_control`).

@@ -21,7 +21,9 @@ import numpy as np
 import matplotlib.pyplot as plt
 from IPython.display import display
 from myst_nb import glue
-from rlv_igc.vehicle import EXPECTED_UNITS, load_vehicle
+from rlv_igc.vehicle import (EXPECTED_UNITS, effector_sources, load_vehicle,
+                             realistic_vehicle)
+from rlv_igc.vehicle.wingedcone import SOURCE as WC_SOURCE, TRANSCRIPTIONS
 from rlv_igc.figures import Table
 from rlv_igc.figures import model as fm
 
@@ -116,3 +118,125 @@ display(Table(["path quantity", "max along the glide", "limit"],
               [[name, f"{vals.max():.3f}", f"{lim:g}"]
                for name, (vals, lim) in glide["constraints"].items()]))
 Table(["glide stopped by", "at t, s"], [[glide["stopped"], f"{glide['t'][-1]:.1f}"]])
+
+
+# %% [markdown]
+# ## The effectors of the realistic vehicle (beyond the paper)
+#
+# The vehicle above has ideal surfaces and a constant *surrogate*
+# effectiveness matrix: in Sect. 4's flights no surface leaves ±2° of neutral
+# (issue 19). {py:func}`rlv_igc.vehicle.realistic_vehicle` is the same
+# vehicle (aerodynamics, mass, inertia, limits) with three sets of
+# effector data:
+#
+# * the **moment tables** of NASA's winged cone in Mach and $\alpha$
+#   (`rlv_igc/data/aero_deck_wingedcone.json`, built by
+#   {py:mod}`rlv_igc.vehicle.wingedcone`), applied to this vehicle's
+#   $S$, $b$, $c$ as non-dimensional coefficients;
+# * second-order **hydraulic actuators** with position and rate limits
+#   (`rlv_igc/data/actuators/hydraulic.toml`);
+# * the Shuttle Orbiter's aft **reaction-control jets**
+#   (`rlv_igc/data/rcs/orbiter_aft.toml`), with the pitch jets kept on to
+#   Mach 1 (the schedule `"pitch_kept"`, a sensitivity: the paper's loop
+#   does not fly the winged cone without jets, nor with the Orbiter's own
+#   hand-overs; {doc}`../book/wingedcone_moments`).
+#
+# The table below is read from the data files' `source` fields through the
+# loaders (nothing is retyped). [WC] stands for the deck's source,
+# "{glue:text}`wc_source`", read from the two public transcriptions [A]
+# {glue:text}`wc_a` and [B] {glue:text}`wc_b`. "Source, part surrogate" marks
+# numbers of a source that are in part a *surrogate*'s: the winged cone has
+# one elevon a side, one rudder and no body flap, so its derivatives are
+# split over the eight surfaces of eq. (30); the jets' torques assume every
+# jet of a direction fires at once. Every actuator number is a surrogate:
+# we found no public RLV actuator data.
+
+# %% tags=["remove-cell"]
+glue("wc_source", WC_SOURCE, display=False)
+glue("wc_a", TRANSCRIPTIONS["A"], display=False)
+glue("wc_b", TRANSCRIPTIONS["B"], display=False)
+
+
+def short(text):
+    """A source with the deck's citation and its transcriptions as [WC], [A], [B]."""
+    text = text.replace(WC_SOURCE, "[WC]")
+    for key, value in TRANSCRIPTIONS.items():
+        text = text.replace(f"[{key}] {value}", f"[{key}]")
+    return text
+
+
+# %% tags=["nbval-check-output"]
+Table(["effector", "data", "file", "kind", "source"],
+      [[r["effector"], f"`{r['data']}`", f"`{r['file']}`", r["kind"],
+        short(r["source"])] for r in effector_sources()])
+
+# %% [markdown]
+# {numref}`fig-model-effectors` shows what these tables mean for the
+# surfaces: the deflection of the six pitch surfaces that trims the pitching
+# moment, and the moment the surfaces reach about each axis, against
+# $\alpha$ over the deck's range (0–15°; the deck is held at its edge
+# outside, and the entry flies $\alpha$ = 17–31°, so along a flight the
+# tables give their 15° values).
+# {py:func}`rlv_igc.vehicle.trim_and_authority` computes both.
+
+# %%
+realistic = realistic_vehicle()
+authority = fm.effector_authority_data(realistic, reference=vehicle)
+show("effectors", fm.draw_effector_authority(authority))
+
+# %% tags=["remove-cell"]
+k10 = int(np.argmin(np.abs(authority["mach"] - 10.0)))
+wc, sg = authority["vehicle"], authority["reference"]
+glue("trim_min", float(np.min(wc["delta_trim_deg"])), display=False)
+glue("trim_max", float(np.max(wc["delta_trim_deg"])), display=False)
+glue("trim_sg_max", float(np.max(np.abs(sg["delta_trim_deg"]))), display=False)
+ratio = sg["reach_rad_s2"][k10] / wc["reach_rad_s2"][k10]
+glue("reach_ratio_min", float(np.min(ratio)), display=False)
+glue("reach_ratio_max", float(np.max(ratio)), display=False)
+glue("auth_qbar", authority["qbar"], display=False)
+
+# %% [markdown]
+# ```{glue:figure} effectors
+# :name: fig-model-effectors
+#
+# **Trim and authority of the realistic vehicle's surfaces (solid) against
+# the surrogate's (dotted).** (a) The common deflection of the six pitch
+# surfaces (elevons and body flaps, deg, positive trailing edge down) that
+# zeroes the pitching moment, against $\alpha$ (deg), at four Mach numbers;
+# black lines: the ±40° travel. The winged cone trims between
+# {glue:text}`trim_min:.1f`° and {glue:text}`trim_max:.1f`° over the deck,
+# the surrogate within ±{glue:text}`trim_sg_max:.1f`°. (b) The moment the
+# eight surfaces reach about each axis on its weaker side (the others free,
+# no trim held), as the angular acceleration about the nominal inertia, at
+# Mach 10 and {glue:text}`auth_qbar:g` lbf/ft²; wide pale lines: the jets'
+# torque limits. The surrogate reaches {glue:text}`reach_ratio_min:.0f` to
+# {glue:text}`reach_ratio_max:.0f` times more. *What differs from the paper:*
+# the paper's X-33 derivatives are not public; these are the winged cone's
+# (NASA TM-102610), and the jets are beyond the paper.
+# ```
+
+# %% tags=["nbval-check-output"]
+rows = []
+for i, m in enumerate(authority["mach"]):
+    r = wc["reach_rad_s2"][i]
+    rows.append([f"{m:g}", f"{wc['delta_trim_deg'][i].min():.1f} .. "
+                 f"{wc['delta_trim_deg'][i].max():.1f}", bool(wc["trimmable"][i].all()),
+                 *(f"{r[:, ax].min():.2f} .. {r[:, ax].max():.2f}" for ax in range(3))])
+display(Table(["Mach", "pitch trim over alpha 0-15 deg, deg", "trimmable everywhere",
+               "roll reach, rad/s^2", "pitch reach, rad/s^2", "yaw reach, rad/s^2"],
+              rows))
+a = realistic.actuators
+display(Table(["surface", "position limits, deg", "rate limit, deg/s",
+               "natural frequency, rad/s", "damping"],
+              [[name, f"{np.rad2deg(lo):g} .. {np.rad2deg(hi):g}", f"{np.rad2deg(r):g}",
+                f"{w:g}", f"{z:g}"]
+               for name, lo, hi, r, w, z in zip(realistic.surfaces, realistic.delta_min,
+                                                realistic.delta_max, a.rate_limit,
+                                                a.natural_frequency, a.damping)]))
+jets = realistic.rcs
+Table(["jets", "roll", "pitch", "yaw"],
+      [["torque limit, ft*lbf", *(f"{v:,.0f}" for v in jets.torque_limit)],
+       ["the same about the nominal I, rad/s^2",
+        *(f"{v:.3f}" for v in wc["jets_rad_s2"])],
+       ["flown while q-bar below, lbf/ft^2", *(f"{v:g}" for v in jets.qbar_handover)],
+       ["flown while Mach above", *(f"{v:g}" for v in jets.mach_handover)]])

@@ -25,6 +25,8 @@ from rlv_igc.figures import styled
 
 __all__ = ["table1", "table1_markdown", "fig2_update_times", "fig2_attitude", "fig2_trajectory",
            "fig3_tracking", "fig4_path", "fig5_deflections", "paper_gains_flights", "flight_label",
+           "fig4d_effector_moments", "fig5_actuated", "surface_rates", "actuator_rows", "jet_rows",
+           "actuated_attitude",
            "SURFACE_NAMES", "SURFACE_LABELS", "DPI"]
 
 #: The eight surfaces in the order of ``History.delta`` (the vehicle's order).
@@ -64,6 +66,8 @@ def flight_label(h):
         parts.append(f"{s['preset']} gains")
     if not s.get("latency_compensation", True):
         parts.append("uncompensated")
+    if s.get("actuator", {}).get("model", "ideal") != "ideal":    # issue 19, beyond the paper
+        parts.append("realistic vehicle" if "rcs" in s else "realistic vehicle, no jets")
     return ", ".join(parts)
 
 
@@ -507,5 +511,265 @@ def paper_gains_flights(flights, t_max=60.0, draw=True):
         _panel(ax[1, 1], "(d) sideslip angle", "time $t$ (s)", r"$\beta$ (deg)")
         for a in ax.flat:
             a.legend(fontsize=8, loc="upper left")
+        data["figure"] = fig
+    return data
+
+
+# ---------------------------------------------------------------------------
+# Beyond the paper (issue 19): Figs. 4(d) and 5 on the realistic vehicle
+# ---------------------------------------------------------------------------
+
+_AXES3 = ("$M_x$ (roll)", "$M_y$ (pitch)", "$M_z$ (yaw)")
+_ORDER = (("REI", "LEI"), ("REO", "LEO"), ("RF", "LF"), ("RR", "LR"))
+
+
+def _jets(h):
+    """The jets' torque of a flight, ft*lbf (zeros without jets)."""
+    c = h.channels
+    return np.asarray(c["M_rcs"]) if "M_rcs" in c else np.zeros((h.t.size, 3))
+
+
+@styled
+def fig4d_effector_moments(flights, every=20, window=(300.0, 304.0), draw=True):
+    """Fig. 4(d) with effectors that lag: demanded, allocated and realised moments, and the jets'.
+
+    Parameters
+    ----------
+    flights : History or dict of str to History
+        Flights on a vehicle with actuators (the named ``.../realistic`` ones).
+    every : int, optional
+        The realised moment of the whole flight is evaluated at every
+        ``every``-th sample (:func:`rlv_igc.vehicle.realised_moments`; 20:
+        every 0.1 s); in ``window`` at every sample.
+    window : (float, float), optional
+        A few seconds drawn at every sample (middle row), s.
+
+    Returns
+    -------
+    dict
+        Per flight: ``t`` (s), ``M_cmd`` (the attitude law's demand), ``M``
+        (the allocator's, eq. (34), with the jets'), ``M_rcs`` (the jets'
+        torque), all (n, 3) ft lbf; ``t_realised`` (s) and ``M_realised``
+        (m, 3) ft lbf (the surfaces as flown plus the jets, every
+        ``every``-th sample); ``t_window`` and ``M_realised_window`` (every
+        sample within ``window``); ``"window"``; ``"figure"`` if drawn.
+    """
+    from rlv_igc.vehicle import realised_moments
+
+    flights = _as_flights(flights)
+    data = {"window": tuple(float(w) for w in window)}
+    for n, h in flights.items():
+        tr, Mr = realised_moments(h, h.case.plant_vehicle, every=every)
+        tw, Mw = realised_moments(h, h.case.plant_vehicle, every=1, window=window)
+        data[n] = {"t": h.t, "M_cmd": h.M_cmd, "M": h.M, "M_rcs": _jets(h),
+                   "t_realised": tr, "M_realised": Mr, "t_window": tw, "M_realised_window": Mw}
+    if draw:
+        st = _styles(flights)
+        fig, ax = _fig(3, 3, (8.5, 7.4))
+        first = next(iter(flights))
+        for n, h in flights.items():
+            d, c, lab, ls = data[n], st[n]["color"], flight_label(h), st[n]["ls"]
+            k = (d["t"] >= window[0]) & (d["t"] <= window[1])
+            for i in range(3):
+                ax[0, i].plot(d["t"], d["M_cmd"][:, i] / 1e3, color=c, lw=2.6, alpha=0.35,
+                              label=f"{lab}: demanded $M^*$")
+                ax[0, i].plot(d["t_realised"], d["M_realised"][:, i] / 1e3, color=c, lw=0.6,
+                              ls=ls, label=f"{lab}: realised")
+                ax[2, i].plot(d["t"], d["M_rcs"][:, i] / 1e3, color=c, lw=0.9, ls=ls,
+                              label=f"{lab}: jets")
+                if n != first:
+                    continue                                      # the window: one flight
+                ax[1, i].plot(d["t"][k], d["M_cmd"][k, i] / 1e3, color=c, lw=2.6, alpha=0.35,
+                              label="demanded $M^*$")
+                ax[1, i].plot(d["t"][k], d["M"][k, i] / 1e3, color="k", lw=0.8, ls=":",
+                              label="allocated (34)")
+                ax[1, i].plot(d["t_window"], d["M_realised_window"][:, i] / 1e3, color=c,
+                              lw=1.0, label="realised")
+        for i, lab in enumerate(_AXES3):
+            _mark_retarget(ax[0, i], flights)
+            _panel(ax[0, i], f"(d{i + 1}) {lab}", "time $t$ (s)", r"$10^3$ ft$\cdot$lbf")
+            _panel(ax[1, i], f"(d{i + 4}) {lab}, {window[0]:g}-{window[1]:g} s",
+                   "time $t$ (s)", r"$10^3$ ft$\cdot$lbf")
+            _panel(ax[2, i], f"(d{i + 7}) jets' torque, {lab.split()[0]}", "time $t$ (s)",
+                   r"$10^3$ ft$\cdot$lbf")
+        ax[0, 0].legend(fontsize=6)
+        ax[1, 0].legend(fontsize=6)
+        ax[2, 0].legend(fontsize=6)
+        data["figure"] = fig
+    return data
+
+
+@styled
+def fig5_actuated(flights, draw=True):
+    """Fig. 5 with actuators: the eight deflections, allocated (commanded) and flown, with the limits.
+
+    Returns
+    -------
+    dict
+        Per flight: ``t`` (s), ``delta_cmd_deg`` and ``delta_deg`` (n, 8)
+        in the order of :data:`SURFACE_NAMES`; ``"limit_deg"`` (8 pairs,
+        the summary's position limits); ``"figure"`` if drawn.
+    """
+    flights = _as_flights(flights)
+    data = {n: {"t": h.t, "delta_cmd_deg": np.rad2deg(h.delta_cmd), "delta_deg": np.rad2deg(h.delta)}
+            for n, h in flights.items()}
+    first = next(iter(flights.values()))
+    data["limit_deg"] = [tuple(p) for p in first.meta["summary"]["actuator"]["position_limit_deg"]]
+    if draw:
+        st = _styles(flights)
+        fig, ax = _fig(4, 2, (8, 7.5), sharex=True, sharey="row")
+        for row, pair in enumerate(_ORDER):
+            for col, name in enumerate(pair):
+                a, j = ax[row, col], SURFACE_NAMES.index(name)
+                for n, h in flights.items():
+                    d, c, lab = data[n], st[n]["color"], flight_label(h)
+                    a.plot(d["t"], d["delta_cmd_deg"][:, j], color=c, lw=2.6, alpha=0.35,
+                           label=f"{lab}: allocated")
+                    a.plot(d["t"], d["delta_deg"][:, j], color=c, lw=0.8, ls=st[n]["ls"],
+                           label=f"{lab}: flown")
+                for lim in data["limit_deg"][j]:
+                    a.axhline(lim, color="k", lw=0.9, label="limit (31)" if lim > 0 else None)
+                _mark_retarget(a, flights)
+                _panel(a, f"({'abcdefgh'[2 * row + col]}) {SURFACE_LABELS[name]}",
+                       "time $t$ (s)" if row == 3 else None, f"$\\delta_{{\\mathrm{{{name}}}}}$ (deg)")
+                a.set_ylim(1.1 * data["limit_deg"][j][0], 1.1 * data["limit_deg"][j][1])
+        ax[3, 0].legend(fontsize=6, loc="upper right", ncol=2)
+        data["figure"] = fig
+    return data
+
+
+@styled
+def surface_rates(flights, draw=True):
+    """The rates the eight surfaces flew against their rate limits (issue 19).
+
+    Returns
+    -------
+    dict
+        Per flight: ``t`` (s), ``rate_deg_s`` (n, 8) (the largest |rate| of
+        each surface over each sample, the channel ``delta_rate``), and
+        ``rate_limit_deg_s`` (8, the summary's); ``"figure"`` if drawn.
+    """
+    flights = _as_flights(flights)
+    data = {n: {"t": h.t, "rate_deg_s": np.rad2deg(np.asarray(h.channels["delta_rate"])),
+                "rate_limit_deg_s": list(h.meta["summary"]["actuator"]["rate_limit_deg_s"])}
+            for n, h in flights.items()}
+    if draw:
+        st = _styles(flights)
+        fig, ax = _fig(4, 2, (8, 7.0), sharex=True, sharey="row")
+        for row, pair in enumerate(_ORDER):
+            for col, name in enumerate(pair):
+                a, j = ax[row, col], SURFACE_NAMES.index(name)
+                for n, h in flights.items():
+                    d = data[n]
+                    a.plot(d["t"], d["rate_deg_s"][:, j], color=st[n]["color"], lw=0.7,
+                           ls=st[n]["ls"], label=flight_label(h))
+                lim = next(iter(data.values()))["rate_limit_deg_s"][j]
+                a.axhline(lim, color="k", lw=0.9, label="rate limit")
+                a.set_ylim(0.0, 1.15 * lim)
+                _mark_retarget(a, flights)
+                _panel(a, f"({'abcdefgh'[2 * row + col]}) {SURFACE_LABELS[name]}",
+                       "time $t$ (s)" if row == 3 else None, "|rate| (deg/s)")
+        ax[0, 0].legend(fontsize=7, loc="upper right")
+        data["figure"] = fig
+    return data
+
+
+def actuator_rows(h):
+    """One row per surface of a flight's ``actuator`` summary block (a Table's rows).
+
+    Returns
+    -------
+    list of list
+        Surface, rate limit (deg/s), largest rate flown (deg/s), time at the
+        rate limit (s), time the allocation sat at its rate box (s), largest
+        ``|delta|`` (deg) and largest ``|delta - delta_cmd|`` (deg); numbers
+        formatted at the resolution the tests check.
+    """
+    a = h.meta["summary"]["actuator"]
+    big = np.rad2deg(np.abs(np.asarray(h.delta)).max(axis=0))
+    return [[name, f"{a['rate_limit_deg_s'][j]:g}", f"{a['peak_rate_deg_s'][j]:.2f}",
+             f"{a['time_rate_limited_s'][j]:.1f}", f"{a['time_allocation_rate_limited_s'][j]:.1f}",
+             f"{big[j]:.1f}", f"{a['max_position_error_deg'][j]:.2f}"]
+            for j, name in enumerate(SURFACE_NAMES)]
+
+
+def jet_rows(h):
+    """One row per body axis of a flight's ``rcs`` summary block (a Table's rows).
+
+    Returns
+    -------
+    list of list
+        Axis, torque limit (ft lbf), hand-over (q-bar psf, Mach), largest
+        torque (ft lbf), time used (s), time at the torque limit (s), last
+        use (s), impulse (ft lbf s).
+    """
+    j = h.meta["summary"]["rcs"]
+    last = [("-" if v is None else f"{v:.1f}") for v in j["last_used_s"]]
+    return [[ax, f"{j['torque_limit_ftlbf'][i]:,.0f}",
+             f"{j['qbar_handover_psf'][i]:g} / {j['mach_handover'][i]:g}",
+             f"{j['peak_torque_ftlbf'][i]:,.0f}", f"{j['time_used_s'][i]:.1f}",
+             f"{j['time_at_limit_s'][i]:.1f}", last[i], f"{j['impulse_ftlbfs'][i]:,.0f}"]
+            for i, ax in enumerate(("roll", "pitch", "yaw"))]
+
+
+@styled
+def actuated_attitude(flights, t_max=60.0, surface="REI", draw=True):
+    """The attitude loop with actuators in it: the first ``t_max`` seconds of realistic flights.
+
+    Panels: (a) angle of attack and (b) bank angle, command (wide pale)
+    against flown; (c) sideslip; (d) pitch moment, demanded (wide pale)
+    against the allocator's, on a symmetric log scale; (e) one surface,
+    allocated (wide pale) against flown; (f) the jets' pitch and roll
+    torque. The flights are labelled by their keys.
+
+    Returns
+    -------
+    dict
+        Per flight (within ``t <= t_max``): ``t`` (s), ``alpha``,
+        ``alpha_cmd``, ``sigma``, ``sigma_cmd``, ``beta`` (deg), ``M_cmd``,
+        ``M``, ``M_rcs`` (n, 3) ft lbf, ``delta_cmd``, ``delta`` (deg, of
+        ``surface``), ``stop_reason``, ``flight_time_s``; ``"figure"`` if
+        drawn.
+    """
+    flights = _as_flights(flights)
+    j = SURFACE_NAMES.index(surface)
+    data = {}
+    for n, h in flights.items():
+        k = h.t <= t_max
+        s = h.meta["summary"]
+        data[n] = {"t": h.t[k], **{v: np.rad2deg(getattr(h, v)[k]) for v in
+                                   ("alpha", "alpha_cmd", "sigma", "sigma_cmd", "beta")},
+                   "M_cmd": h.M_cmd[k], "M": h.M[k], "M_rcs": _jets(h)[k],
+                   "delta_cmd": np.rad2deg(h.delta_cmd[k, j]), "delta": np.rad2deg(h.delta[k, j]),
+                   "stop_reason": s["stop_reason"], "flight_time_s": s["flight_time_s"]}
+    if draw:
+        fig, ax = _fig(2, 3, (8.5, 5.4), sharex=True)
+        colors = ("#2166ac", "#e08214", "#1b7837", "#762a83")
+        for (n, h), c in zip(flights.items(), colors):
+            d = data[n]
+            for a, v in ((ax[0, 0], "alpha"), (ax[0, 1], "sigma")):
+                a.plot(d["t"], d[f"{v}_cmd"], color=c, lw=3.0, alpha=0.35)
+                a.plot(d["t"], d[v], color=c, lw=1.0, label=n)
+            ax[0, 2].plot(d["t"], d["beta"], color=c, lw=1.0)
+            ax[1, 0].plot(d["t"], d["M_cmd"][:, 1], color=c, lw=3.0, alpha=0.35)
+            ax[1, 0].plot(d["t"], d["M"][:, 1], color=c, lw=1.0)
+            ax[1, 1].plot(d["t"], d["delta_cmd"], color=c, lw=3.0, alpha=0.35)
+            ax[1, 1].plot(d["t"], d["delta"], color=c, lw=1.0)
+            ax[1, 2].plot(d["t"], d["M_rcs"][:, 1] / 1e3, color=c, lw=1.0, label=f"{n}: pitch")
+            ax[1, 2].plot(d["t"], d["M_rcs"][:, 0] / 1e3, color=c, lw=1.0, ls="--",
+                          label=f"{n}: roll")
+            if d["stop_reason"] != "time_limit" and d["t"].size:
+                for a in ax.flat:
+                    a.axvline(d["t"][-1], color=c, ls=":", lw=0.8)
+        ax[1, 0].set_yscale("symlog", linthresh=1e4)          # the departing flight's 1e6
+        _panel(ax[0, 0], "(a) angle of attack", None, r"$\alpha$ (deg)")
+        _panel(ax[0, 1], "(b) bank angle", None, r"$\sigma$ (deg)")
+        _panel(ax[0, 2], "(c) sideslip", None, r"$\beta$ (deg)")
+        _panel(ax[1, 0], "(d) pitch moment", "time $t$ (s)", r"$M_y$ (ft$\cdot$lbf)")
+        _panel(ax[1, 1], f"(e) {SURFACE_LABELS[surface]}", "time $t$ (s)",
+               f"$\\delta_{{\\mathrm{{{surface}}}}}$ (deg)")
+        _panel(ax[1, 2], "(f) jets' torque", "time $t$ (s)", r"torque ($10^3$ ft$\cdot$lbf)")
+        ax[0, 0].legend(fontsize=7)
+        ax[1, 2].legend(fontsize=7)
         data["figure"] = fig
     return data

@@ -23,7 +23,8 @@ from rlv_igc.vehicle.constraints import path_constraints
 from rlv_igc.dynamics.translational import open_loop_glide
 from rlv_igc.figures import styled
 
-__all__ = ["aero_data", "limits_data", "glide_data", "draw_aero", "draw_glide", "write_model"]
+__all__ = ["aero_data", "limits_data", "glide_data", "draw_aero", "draw_glide", "write_model",
+           "effector_authority_data", "draw_effector_authority"]
 
 _LIMIT_INFO = {
     "heat_rate": ("Qdot = (c0 + c1 a + c2 a^2 + c3 a^3) {k} sqrt(rho) (V/{V_ref})^{n}", "Btu/ft^2/s",
@@ -163,6 +164,103 @@ def draw_glide(g):
         ax.grid(True, alpha=0.3)
     fig.suptitle(rf"Open-loop glide, $\alpha$ = {np.rad2deg(g['alpha']):.0f} deg, "
                  rf"$\sigma$ = {np.rad2deg(g['sigma']):.0f} deg (stopped: {g['stopped']})")
+    return fig
+
+
+def effector_authority_data(vehicle, reference=None, mach=(6.0, 10.0, 15.0, 20.0), qbar=150.0,
+                            alpha_deg=None):
+    """Pitch trim and moment reach of a vehicle's surfaces over alpha, and its jets' authority.
+
+    :func:`rlv_igc.vehicle.trim_and_authority` on a grid of alpha at each
+    Mach number (zero sideslip and rates), the reach as the angular
+    acceleration it gives about the nominal inertia.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle (e.g. :func:`rlv_igc.vehicle.realistic_vehicle`).
+    reference : Vehicle, optional
+        A second vehicle for comparison (e.g. the default surrogate), at the
+        same points.
+    mach : sequence of float
+        Mach numbers.
+    qbar : float
+        Dynamic pressure of the reach, lbf/ft^2 (the trim does not depend on it).
+    alpha_deg : array_like, optional
+        Angles of attack, deg (default 0 to 15 by 0.5: the winged cone's deck).
+
+    Returns
+    -------
+    dict
+        ``alpha_deg`` (n,), ``mach`` (m,), ``qbar``; per vehicle key
+        ("vehicle", "reference"): ``delta_trim_deg`` (m, n), ``trimmable``
+        (m, n), ``reach_rad_s2`` (m, n, 3) (the smaller of the two sides of
+        each axis, about the nominal inertia), ``jets_rad_s2`` (3,) or None
+        (the jets' torque limits about the nominal inertia);
+        ``limits_deg`` (the pitch surfaces' travel).
+    """
+    from rlv_igc.vehicle import trim_and_authority
+
+    a = np.arange(0.0, 15.0 + 1e-9, 0.5) if alpha_deg is None else np.asarray(alpha_deg, float)
+    out = {"alpha_deg": a, "mach": np.asarray(mach, float), "qbar": float(qbar),
+           "limits_deg": (float(np.rad2deg(np.max(vehicle.delta_min[:6]))),
+                          float(np.rad2deg(np.min(vehicle.delta_max[:6]))))}
+    for key, v in (("vehicle", vehicle), ("reference", reference)):
+        if v is None:
+            continue
+        inertia = np.array([v.Ixx, v.Iyy, v.Izz])
+        trim, ok, reach = [], [], []
+        for m in out["mach"]:
+            au = trim_and_authority(v, np.deg2rad(a), np.full(a.size, m), np.full(a.size, qbar),
+                                    trimmed=False)
+            trim.append(au.delta_trim_deg)
+            ok.append(au.trimmable)
+            side = np.minimum(au.reach_max - au.M_base, au.M_base - au.reach_min)
+            reach.append(side / inertia)
+        jets = None if v.rcs is None else np.asarray(v.rcs.torque_limit, float) / inertia
+        out[key] = {"delta_trim_deg": np.array(trim), "trimmable": np.array(ok),
+                    "reach_rad_s2": np.array(reach), "jets_rad_s2": jets}
+    return out
+
+
+@styled
+def draw_effector_authority(data):
+    """Trim deflection against alpha per Mach (left) and the reach about each axis (right)."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(1, 2, figsize=(8.5, 3.4), constrained_layout=True)
+    v, r = data["vehicle"], data.get("reference")
+    a = data["alpha_deg"]
+    for i, m in enumerate(data["mach"]):
+        c = plt.cm.viridis(i / max(1, len(data["mach"]) - 1))
+        ax[0].plot(a, v["delta_trim_deg"][i], color=c, lw=1.3, label=f"Mach {m:g}")
+        if r is not None:
+            ax[0].plot(a, r["delta_trim_deg"][i], color=c, lw=0.8, ls=":")
+    for lim in data["limits_deg"]:
+        ax[0].axhline(lim, color="k", lw=0.9)
+    ax[0].set_xlabel(r"angle of attack $\alpha$ (deg)")
+    ax[0].set_ylabel("pitch-trim deflection (deg)")
+    ax[0].set_title("(a) trim of the six pitch surfaces", loc="left", fontsize=9)
+    k = int(np.argmin(np.abs(data["mach"] - 10.0)))
+    colors = ("#2166ac", "#b2182b", "#1b7837")
+    for i, (lab, c) in enumerate(zip(("roll", "pitch", "yaw"), colors)):
+        ax[1].semilogy(a, v["reach_rad_s2"][k, :, i], color=c, lw=1.3, label=f"{lab}, surfaces")
+        if r is not None:
+            ax[1].semilogy(a, r["reach_rad_s2"][k, :, i], color=c, lw=0.8, ls=":")
+        if v["jets_rad_s2"] is not None:
+            ax[1].axhline(v["jets_rad_s2"][i], color=c, lw=2.4, alpha=0.35, label=f"{lab}, jets")
+    if r is not None:
+        for a_ in ax:
+            a_.plot([], [], color="0.4", lw=0.8, ls=":", label="surrogate (dotted)")
+    ax[1].set_ylim(0.05, 200.0)
+    ax[1].set_xlabel(r"angle of attack $\alpha$ (deg)")
+    ax[1].set_ylabel(r"reach (rad/s$^2$, nominal $I$)")
+    ax[1].set_title(f"(b) reach at Mach {data['mach'][k]:g}, {data['qbar']:g} lbf/ft$^2$",
+                    loc="left", fontsize=9)
+    ax[1].legend(fontsize=6, ncol=3, loc="upper center")
+    ax[0].legend(fontsize=7)
+    for x in ax:
+        x.grid(True, alpha=0.3)
     return fig
 
 

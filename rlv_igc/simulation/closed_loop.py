@@ -627,9 +627,12 @@ def _history(case, raw, taem, stop, message, start, t_update, solve_time, solve_
             n: (float(np.rad2deg(np.max(np.abs(err[late, i])))) if late.any() else None)
             for i, n in enumerate(("alpha", "beta", "sigma"))}
     units = HISTORY_UNITS
+    if case.plant_vehicle.actuators is not None:   # issue 19: the rates flown, only with actuators
+        ch["delta_rate"] = R["delta_rate"][::every]
+        units = {**units, "delta_rate": "rad/s"}
     if case.vehicle.rcs is not None:
         ch["M_rcs"] = R["M_rcs"][::every]
-        units = {**HISTORY_UNITS, "M_rcs": "ft*lbf"}
+        units = {**units, "M_rcs": "ft*lbf"}
     return History(t=t[::every], channels=ch, case=case, stop_reason=stop, message=message,
                    wall_time_s=summary["wall_time_s"], meta={"seed": case.seed, "updates": updates,
                                                               "summary": summary, "units": units})

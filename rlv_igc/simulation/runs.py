@@ -18,6 +18,7 @@ import numpy as np
 from rlv_igc.paper import RETARGET_TIME_BASE
 from rlv_igc.simulation.case import DEFAULT_SEED, Case, Command, Disturbance
 from rlv_igc.simulation.engine import run
+from rlv_igc.vehicle.effectors import realistic_vehicle
 from rlv_igc.vehicle.model import load_vehicle
 
 __all__ = ["THETA0", "STEP_SIZE", "RAMP_RATE", "RAMP_DURATION", "command", "attitude_case",
@@ -213,14 +214,60 @@ NAMED_FLIGHTS = {
                                            latency_compensation=False, estimator=False,
                                            terminal="hold", path_protection=False,
                                            density_uncertainty=0.0),
+    # beyond the paper (issue 19): the same flights on the realistic vehicle, in the truth and in
+    # the flight software: winged-cone moment tables, hydraulic actuators and the Orbiter's aft
+    # jets; "realistic" is the jets' schedule (rlv_igc.vehicle.realistic_vehicle: "pitch_kept",
+    # the pitch jets kept on to Mach 1; None: no jets)
+    "case1/+0.3/realistic": dict(case=1, inertia_error=0.3, path_protection=False,
+                                 density_uncertainty=0.0, realistic="pitch_kept"),
+    "case2/+0.3/realistic": dict(case=2, inertia_error=0.3, path_protection=False,
+                                 density_uncertainty=0.0, realistic="pitch_kept"),
+    # the attitude chapter's: the first 60 s of Case 1 with the jets, and without them
+    # (the loop departs: book/wingedcone_moments.md)
+    "case1/+0.3/realistic/60s": dict(case=1, inertia_error=0.3, path_protection=False,
+                                     density_uncertainty=0.0, realistic="pitch_kept",
+                                     t_final=60.0),
+    "case1/+0.3/realistic-no-jets/60s": dict(case=1, inertia_error=0.3, path_protection=False,
+                                             density_uncertainty=0.0, realistic=None,
+                                             t_final=60.0),
 }
 
 
 def named_flight_case(name, vehicle=None):
-    """The :class:`Case` of a named flight (:data:`NAMED_FLIGHTS`)."""
+    """The :class:`Case` of a named flight (:data:`NAMED_FLIGHTS`).
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`NAMED_FLIGHTS`.
+    vehicle : Vehicle, optional
+        The nominal vehicle (default: the shipped one; for a flight with a
+        ``realistic`` entry, ``realistic_vehicle(jets=realistic)``). A
+        realistic flight flies its vehicle in the truth and in the flight
+        software alike.
+
+    Returns
+    -------
+    Case
+
+    Examples
+    --------
+    >>> c = named_flight_case("case1/+0.3/realistic")
+    >>> c.name, c.vehicle.actuators is not None, c.truth_vehicle is c.vehicle
+    ('case1/+0.3/realistic', True, True)
+    >>> named_flight_case("case1/+0.3").vehicle.actuators is None
+    True
+    >>> named_flight_case("case1/+0.3/realistic-no-jets/60s").vehicle.rcs is None
+    True
+    """
     if name not in NAMED_FLIGHTS:
         raise KeyError(f"no named flight {name!r}; known: {sorted(NAMED_FLIGHTS)}")
-    return flight_case(vehicle=vehicle, name=name, **NAMED_FLIGHTS[name])
+    kw = dict(NAMED_FLIGHTS[name])
+    if "realistic" not in kw:
+        return flight_case(vehicle=vehicle, name=name, **kw)
+    jets = kw.pop("realistic")
+    vehicle = realistic_vehicle(jets=jets) if vehicle is None else vehicle
+    return flight_case(vehicle=vehicle, truth_vehicle=vehicle, name=name, **kw)
 
 
 @functools.lru_cache(maxsize=None)

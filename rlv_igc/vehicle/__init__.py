@@ -36,8 +36,10 @@ from rlv_igc.vehicle.inertia import inertia_matrix, perturbed_inertia
 from rlv_igc.vehicle.data_dir import DATA_DIR
 from rlv_igc.vehicle.schema import VEHICLE_FIELDS, DECK_TABLES, render_markdown as render_schema
 from rlv_igc.vehicle.wingedcone import WINGED_CONE_VEHICLE_PATH, WINGED_CONE_DECK_PATH
-from rlv_igc.vehicle.authority import Authority, trim_and_authority, history_authority
-from rlv_igc.vehicle.effectors import JET_SCHEDULES, jet_schedule, realistic_vehicle
+from rlv_igc.vehicle.authority import (Authority, trim_and_authority, history_authority,
+                                      realised_moments)
+from rlv_igc.vehicle.effectors import (JET_SCHEDULES, SCHEDULE_SOURCES, effector_sources,
+                                       jet_schedule, realistic_vehicle)
 
 __all__ = [
     "Vehicle", "HeatingModel", "load_vehicle", "load_actuators", "DEFAULT_VEHICLE_PATH",
@@ -49,7 +51,8 @@ __all__ = [
     "inertia_matrix", "perturbed_inertia", "DATA_DIR", "SecondOrderActuators",
     "VEHICLE_FIELDS", "DECK_TABLES", "render_schema", "deck_from_csv", "deck_to_csv",
     "WINGED_CONE_VEHICLE_PATH", "WINGED_CONE_DECK_PATH", "Authority", "trim_and_authority", "history_authority",
-    "JET_SCHEDULES", "jet_schedule", "realistic_vehicle",
+    "realised_moments",
+    "JET_SCHEDULES", "jet_schedule", "realistic_vehicle", "SCHEDULE_SOURCES", "effector_sources",
 ]
 
 

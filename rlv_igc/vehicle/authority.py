@@ -28,7 +28,7 @@ from scipy.optimize import linprog
 
 from rlv_igc.errors import DimensionError
 
-__all__ = ["Authority", "trim_and_authority", "history_authority"]
+__all__ = ["Authority", "trim_and_authority", "history_authority", "realised_moments"]
 
 _PITCH_SURFACES = slice(0, 6)      # REI, REO, LEI, LEO, RF, LF
 
@@ -67,7 +67,8 @@ class Authority:
     demand_use: object = None
 
 
-def trim_and_authority(vehicle, alpha, mach, qbar, *, beta=None, omega=None, V=None, demand=None):
+def trim_and_authority(vehicle, alpha, mach, qbar, *, beta=None, omega=None, V=None, demand=None,
+                       trimmed=True):
     """Pitch-trim deflection and moment reach of the surfaces along samples of a flight.
 
     Parameters
@@ -84,6 +85,10 @@ def trim_and_authority(vehicle, alpha, mach, qbar, *, beta=None, omega=None, V=N
         Air speed, ft/s (> 0): required with ``omega`` (the damping terms); unused without.
     demand : array_like, shape (N, 3), optional
         Moments demanded by the attitude controller, ft*lbf.
+    trimmed : bool, optional
+        Compute the trimmed reach (two linear programmes per axis and
+        sample; default True). False leaves ``trimmed_max`` and
+        ``trimmed_min`` NaN.
 
     Returns
     -------
@@ -129,7 +134,7 @@ def trim_and_authority(vehicle, alpha, mach, qbar, *, beta=None, omega=None, V=N
         if bm != 0.0:
             d_trim[k] = -M0[1] / bm                            # M0_y + d sum_j (Lambda B)_yj = 0
             trim_ok[k] = dmin[_PITCH_SURFACES].max() <= d_trim[k] <= dmax[_PITCH_SURFACES].min()
-        if not (out["reach_min"][k, 1] <= 0.0 <= out["reach_max"][k, 1]):
+        if not trimmed or not (out["reach_min"][k, 1] <= 0.0 <= out["reach_max"][k, 1]):
             continue                                           # the box cannot trim pitch
         for ax in (0, 2):
             for sign, key in ((1.0, "trimmed_max"), (-1.0, "trimmed_min")):
@@ -168,3 +173,62 @@ def history_authority(history, vehicle, every=1):
     return np.asarray(history.t)[k], trim_and_authority(
         vehicle, np.asarray(c["alpha"])[k], mach, np.asarray(c["dynamic_pressure"])[k],
         beta=np.asarray(c["beta"])[k], omega=omega, V=np.asarray(c["V"])[k], demand=np.asarray(c["M_cmd"])[k])
+
+
+def realised_moments(history, vehicle, every=1, window=None):
+    """The control moment the surfaces as flown and the jets give, along a closed-loop flight.
+
+    ``Lambda C_B + (Lambda B) delta + M_rcs`` (eq. 33 with the surface
+    positions ``delta`` of the truth, not the allocated ``delta_cmd``, plus
+    the jets' torque): what the effectors realise, against ``M`` (the
+    allocator's ``Lambda C_B + (Lambda B) delta_cmd`` plus the jets', what
+    ideal surfaces would give) and ``M_cmd`` (the attitude law's demand).
+    Reads the channels ``h``, ``V``, ``alpha``, ``beta``, ``p``, ``q``, ``r``,
+    ``dynamic_pressure``, ``delta`` and, if recorded, ``M_rcs``.
+
+    Parameters
+    ----------
+    history : History
+        A closed-loop flight (:func:`rlv_igc.simulation.closed_loop.fly`).
+    vehicle : Vehicle
+        The flown vehicle (its moment model, ``S`` and atmosphere).
+    every : int, optional
+        Use every ``every``-th recorded sample.
+    window : (float, float), optional
+        Only the samples with ``window[0] <= t <= window[1]``, s.
+
+    Returns
+    -------
+    t : ndarray, shape (N,)
+        The samples' times, s.
+    M : ndarray, shape (N, 3)
+        The realised moment about x, y, z, ft*lbf.
+    """
+    c = history.channels
+    k = np.arange(0, np.asarray(history.t).size, int(every))
+    if window is not None:
+        tt = np.asarray(history.t)[k]
+        k = k[(tt >= window[0]) & (tt <= window[1])]
+    t = np.asarray(history.t)[k]
+    h, V = np.asarray(c["h"])[k], np.asarray(c["V"])[k]
+    mach = vehicle.atmosphere.mach(h, V)
+    alpha, beta = np.asarray(c["alpha"])[k], np.asarray(c["beta"])[k]
+    qbar = np.asarray(c["dynamic_pressure"])[k]
+    omega = np.column_stack([np.asarray(c[n])[k] for n in ("p", "q", "r")])
+    delta = np.asarray(c["delta"])[k]
+    M = np.zeros((t.size, 3)) if "M_rcs" not in c else np.array(np.asarray(c["M_rcs"])[k])
+    mm = vehicle.moments
+    table = getattr(mm, "table", None)
+    if table is None:                         # the linear model: one sample at a time
+        for i in range(t.size):
+            M0, LB = mm.allocation_terms(qbar[i], vehicle.S, alpha[i], beta[i], omega[i], V[i],
+                                         mach[i])                               # eq. (33)
+            M[i] += np.asarray(M0, float).ravel() + np.asarray(LB, float) @ delta[i]
+        return t, M
+    # the tables, evaluated on all samples at once: C_B + B(alpha, Mach) delta, eq. (30)
+    C = np.asarray(mm.base_coefficients(alpha, beta, omega.T, V, mach), float).T
+    for row, axis in enumerate(("Cl", "Cm", "Cn")):
+        for j, name in enumerate(vehicle.surfaces):
+            C[:, row] += table.coefficient(f"{axis}_{name}", alpha, mach) * delta[:, j]
+    M += qbar[:, None] * vehicle.S * np.array([mm.b, mm.c, mm.b]) * C           # eq. (29)
+    return t, M

@@ -35,20 +35,36 @@ Traceback (most recent call last):
 rlv_igc.errors.DomainError: jet schedule must be one of ('orbiter', 'mach1', 'roll_kept', 'pitch_kept'); found 'always'
 """
 
+from pathlib import Path
+
 import numpy as np
 
 from rlv_igc.errors import DomainError
-from rlv_igc.vehicle.model import load_actuators, load_rcs, load_vehicle
+from rlv_igc.vehicle.data_dir import DATA_DIR
+from rlv_igc.vehicle.model import ACTUATORS_PATH, RCS_PATH, load_actuators, load_rcs, load_vehicle
 from rlv_igc.vehicle.rcs import ReactionControl
-from rlv_igc.vehicle.wingedcone import WINGED_CONE_VEHICLE_PATH
+from rlv_igc.vehicle.wingedcone import WINGED_CONE_DECK_PATH, WINGED_CONE_VEHICLE_PATH
 
-__all__ = ["JET_SCHEDULES", "jet_schedule", "realistic_vehicle"]
+__all__ = ["JET_SCHEDULES", "SCHEDULE_SOURCES", "jet_schedule", "realistic_vehicle",
+           "effector_sources"]
 
 #: The jets' hand-over schedules: the Orbiter's (``"orbiter"``, [SCOM] of the rcs file) and
 #: three sensitivities, not the Orbiter's: every axis kept on to Mach 1 (``"mach1"``); the
 #: roll or the pitch axis kept on to Mach 1, the others the Orbiter's (``"roll_kept"``,
 #: ``"pitch_kept"``).
 JET_SCHEDULES = ("orbiter", "mach1", "roll_kept", "pitch_kept")
+
+#: Where each schedule departs from the Orbiter's (the source of its hand-overs).
+SCHEDULE_SOURCES = {
+    "orbiter": "the rcs file's hand-overs ([SCOM], the Orbiter's entry schedule)",
+    "mach1": "surrogate: a sensitivity, not the Orbiter's schedule: every axis kept to Mach 1",
+    "roll_kept": "surrogate: a sensitivity, not the Orbiter's schedule: the roll jets kept to "
+                 "Mach 1, the others the Orbiter's",
+    "pitch_kept": "surrogate: a sensitivity, not the Orbiter's schedule: the pitch jets kept to "
+                  "Mach 1 as the yaw jets are, the others the Orbiter's; the smallest departure "
+                  "found to meet (35) in Case 1 and Case 2 at both inertia signs "
+                  "(book/wingedcone_moments.md)",
+}
 
 #: A q-bar hand-over no flight reaches (the vehicle's q-bar limit, 400 psf): the Mach one decides.
 _NEVER_PSF = 400.0
@@ -106,3 +122,75 @@ def realistic_vehicle(jets="pitch_kept"):
     act, _ = load_actuators()
     v = load_vehicle(WINGED_CONE_VEHICLE_PATH).replace(actuators=act)
     return v if jets is None else v.replace(rcs=jet_schedule(jets))
+
+
+def _relative(path):
+    """A data file's path relative to the repository (``rlv_igc/data/...``)."""
+    return str(Path(path).resolve().relative_to(DATA_DIR.parent.parent))
+
+
+def effector_sources(jets="pitch_kept"):
+    """Every data set of :func:`realistic_vehicle`'s effectors with its file and source.
+
+    Read through the loaders from the data files' ``source`` fields (nothing is
+    retyped): the moment tables of the winged-cone deck (tables with the same
+    source in one row), the vehicle file's rate-damping constants and
+    position limits, the actuator file and the jets' file, and the jets'
+    hand-over schedule ``jets``.
+
+    Parameters
+    ----------
+    jets : str, optional
+        A schedule of :data:`JET_SCHEDULES` (default ``"pitch_kept"``).
+
+    Returns
+    -------
+    list of dict
+        One per data set: ``effector`` ("moments", "surfaces", "actuators" or
+        "jets"), ``data`` (the table or field names, comma-separated),
+        ``file`` (relative to the repository), ``source`` (the citation or
+        "surrogate: <reason>" as in the file) and ``kind`` ("source",
+        "source, part surrogate" where the source's numbers are, in part,
+        a surrogate's, e.g. split over more surfaces than the source has,
+        or "surrogate").
+
+    Examples
+    --------
+    >>> rows = effector_sources()
+    >>> sorted({r["effector"] for r in rows})
+    ['actuators', 'jets', 'moments', 'surfaces']
+    >>> [(r["data"], r["kind"]) for r in rows if r["file"].endswith("hydraulic.toml")][2]
+    ('rate_limit', 'surrogate')
+    """
+    if not (isinstance(jets, str) and jets in JET_SCHEDULES):
+        raise DomainError(f"jet schedule must be one of {JET_SCHEDULES}; found {jets!r}")
+    v = load_vehicle(WINGED_CONE_VEHICLE_PATH)
+    table = v.moments.table
+    rows = []
+
+    def add(effector, names, path, source):
+        text = str(source)
+        kind = ("surrogate" if text.lower().startswith("surrogate") else
+                "source, part surrogate" if "surrogate" in text.lower() else "source")
+        rows.append({"effector": effector, "data": ", ".join(names), "file": _relative(path),
+                     "source": text, "kind": kind})
+
+    grouped = {}
+    for name in table.names:
+        if name in ("CL", "CD"):
+            continue                                          # forces: not an effector
+        grouped.setdefault(table.table_sources.get(name, table.source), []).append(name)
+    for src, names in grouped.items():
+        add("moments", names, WINGED_CONE_DECK_PATH, src)
+    for k in ("Cl_p", "Cl_r", "Cm_q", "Cn_p", "Cn_r"):      # rate damping, constants
+        add("moments", [k], WINGED_CONE_VEHICLE_PATH, v.sources[f"moments.{k}"])
+    for k in ("delta_min", "delta_max"):
+        add("surfaces", [k], WINGED_CONE_VEHICLE_PATH, v.sources[f"surfaces.{k}"])
+    _, act = load_actuators()
+    for k, src in act.items():
+        add("actuators", [k.split(".", 1)[1]], ACTUATORS_PATH, src)
+    _, rcs = load_rcs()
+    for k, src in rcs.items():
+        add("jets", [k.split(".", 1)[1]], RCS_PATH, src)
+    add("jets", [f"schedule {jets!r}"], Path(__file__), SCHEDULE_SOURCES[jets])
+    return rows
