@@ -17,10 +17,11 @@
 import numpy as np
 import matplotlib.pyplot as plt
 from myst_nb import glue
-from rlv_igc.simulation import named_run
+from rlv_igc.simulation import named_flight, named_run
 from rlv_igc.figures import Table
 from rlv_igc.metrics import settling_time, steady_residual
 from rlv_igc.paper import INERTIA_UNCERTAINTY as DI  # Sect. 4: 30 %
+from rlv_igc.figures.closed_loop import actuated_attitude
 from rlv_igc.figures.control import (
     attitude_tracking,
     error_norm_comparison,
@@ -205,3 +206,88 @@ Table(["disturbance", "max relative estimation error over t >= 15 s"], rows)
 # (±61 % for a constant disturbance, see the errata): $k_1=0.15$ is far below
 # Levant's $1.5\sqrt{k_3}$, and the sampled super-twisting term moves $z_2$
 # by $k_3\,dt = 1.75\times10^{-3}$ per sample.
+
+
+# %% [markdown]
+# ## 3. The loop with actuators in it (beyond the paper)
+#
+# Sections 1 and 2 let the moments act directly. On a real vehicle the
+# moment comes from surfaces driven by actuators of finite bandwidth and
+# rate, and the law's demand reaches the vehicle late. Here the same
+# controller flies the first 60 s of Sect. 4's Case 1 ($1.3\,I$, the
+# integrated loop of {doc}`results`) on the realistic vehicle of
+# {doc}`vehicle_model`: the winged cone's moment tables, second-order
+# hydraulic actuators (20.2 rad/s, damping 0.7; 20°/s, flaps 5°/s) and the
+# rate-limited allocation of {doc}`allocation`. The named flight
+# `case1/+0.3/realistic/60s` has the Orbiter's aft jets as extra effectors
+# (pitch jets kept on to Mach 1); `case1/+0.3/realistic-no-jets/60s` has
+# the surfaces alone ({numref}`fig-attitude-actuated`).
+
+# %%
+ACTUATED = {"with jets": "case1/+0.3/realistic/60s",
+            "surfaces alone": "case1/+0.3/realistic-no-jets/60s"}
+actuated = {label: named_flight(name) for label, name in ACTUATED.items()}
+show("actuated", {"fig": actuated_attitude(actuated)["figure"]})
+
+# %% tags=["remove-cell"]
+jets_s = actuated["with jets"].meta["summary"]
+bare = actuated["surfaces alone"]
+bare_s = bare.meta["summary"]
+late = actuated["with jets"].t >= 20.0
+hj = actuated["with jets"]
+glue("act_stop", bare_s["flight_time_s"], display=False)
+glue("act_reason", bare_s["stop_reason"].replace("_", " "), display=False)
+glue("act_alpha_drop", float(np.rad2deg(bare.alpha[0] - bare.alpha.min())),
+     display=False)
+glue("act_err_alpha", float(np.rad2deg(np.abs(hj.alpha - hj.alpha_cmd)[late].max())),
+     display=False)
+glue("act_err_sigma", float(np.rad2deg(np.abs(hj.sigma - hj.sigma_cmd)[late].max())),
+     display=False)
+glue("act_bare_elevon", max(bare_s["actuator"]["time_rate_limited_s"][:4]),
+     display=False)
+glue("act_bare_flap", bare_s["actuator"]["time_rate_limited_s"][4], display=False)
+glue("act_bare_M", float(np.abs(bare.M_cmd).max()), display=False)
+glue("act_jets_M", float(np.abs(hj.M_cmd).max()), display=False)
+
+# %% [markdown]
+# ```{glue:figure} actuated
+# :name: fig-attitude-actuated
+#
+# **The attitude loop with actuators in it: the first 60 s of Case 1,
+# $1.3\,I$, on the realistic vehicle, with the jets (blue) and with the
+# surfaces alone (orange).** (a) Angle of attack and (b) bank angle, the
+# guidance command (wide pale) against the flown; (c) sideslip; (d) the
+# pitch moment, the law's demand (wide pale) against what the allocation
+# (34) gives, on a symmetric log scale (linear within ±10⁴ ft·lbf); (e) the right inboard elevon, allocated (wide pale) against
+# flown; (f) the jets' pitch (solid) and roll (dashed) torque. Dotted
+# vertical line: where the flight without jets stops. With the surfaces
+# alone the elevons sit at their rate limit for
+# {glue:text}`act_bare_elevon:.1f` s and the flaps for
+# {glue:text}`act_bare_flap:.1f` s. The allocated moment lags the demand,
+# which grows to {glue:text}`act_bare_M:,.0f` ft·lbf
+# ({glue:text}`act_jets_M:,.0f` with the jets). $\alpha$ falls by
+# {glue:text}`act_alpha_drop:.1f`°, and the flight stops at
+# {glue:text}`act_stop:.1f` s ({glue:text}`act_reason`). With the jets the
+# loop tracks: after 20 s the errors stay below
+# {glue:text}`act_err_alpha:.3f`° in $\alpha$ and
+# {glue:text}`act_err_sigma:.3f`° in $\sigma$. *What differs from the
+# paper:* its surfaces are ideal and its vehicle has no jets; this figure
+# is beyond the paper.
+# ```
+
+# %% tags=["nbval-check-output"]
+Table(["flight", "stop", "at t, s", "elevons at their rate limit, s",
+       "flaps at their rate limit, s"],
+      [[name, s["stop_reason"], f"{s['flight_time_s']:.1f}",
+        f"{max(s['actuator']['time_rate_limited_s'][:4]):.1f}",
+        f"{s['actuator']['time_rate_limited_s'][4]:.1f}"]
+       for name, s in ((n, h.meta["summary"]) for n, h in actuated.items())])
+
+# %% [markdown]
+# What fails without the jets is the moment *rate* the rate-limited
+# surfaces can give at the winged cone's effectiveness, not the moment they
+# can reach ({doc}`../book/wingedcone_moments`). With the jets the loop
+# flies the whole entry and meets (35), but the moment demand then
+# oscillates at about 1.5 Hz with the flaps on their rate limit, a limit
+# cycle through the actuators ({doc}`results`,
+# {numref}`fig-sect4-4d-realistic`).

@@ -562,6 +562,7 @@ rate1 = np.asarray(r1.channels["delta_rate"])
 limit1 = np.deg2rad(act1["rate_limit_deg_s"])
 at_limit = rate1 >= (1 - 1e-9) * limit1        # the summary's test (RATE_LIMITED_RTOL)
 num("rl_fast_last", max(r1.t[at_limit[:, j]].max() for j in (0, 1, 2, 3, 6, 7)))
+num("rl_t_stops", r1.t[np.argmax(pitch_surfaces.max(axis=1) >= 40.0 - 1e-3)])
 num("rl_freq", freq)
 num("rl_mstd", m_std)
 num("rl_w0", WINDOW[0])
@@ -623,7 +624,8 @@ Table(["flight", "stop", "flight time, s", "(35) met", "max |delta|, deg",
 # {glue:text}`rl_jet_yaw_peak:,.0f` of {glue:text}`rl_jet_yaw_limit:,.0f`
 # ft·lbf) and the pitch jets up to {glue:text}`rl_jet_pitch_peak:,.0f` of
 # {glue:text}`rl_jet_pitch_limit:,.0f` ft·lbf, during the bank modulation and
-# again from about 600 s, where the pitch surfaces sit at their −40° limit.
+# again from {glue:text}`rl_t_stops:.0f` s, when the pitch surfaces reach their
+# −40° limit.
 # ```
 #
 # ```{glue:figure} fig5_realistic
