@@ -11,6 +11,7 @@ collect_ignore_glob = ["notebooks/src/*", "tools/*"]
 # Notebooks that take more than ~20 s carry the 'slow' mark, so that
 # ``python -m pytest -m "not slow"`` gives a quick run.
 SLOW_NOTEBOOKS = {"theory.ipynb", "guidance.ipynb", "attitude_control.ipynb", "results.ipynb",
+                  "allocation.ipynb",
                   "linear_analysis.ipynb", "robust_campaign.ipynb"}
 
 
