@@ -1132,10 +1132,21 @@ def _campaign_arguments(p):
     p.add_argument("--case", type=int, choices=(1, 2, 3), default=1,
                    help="Sect. 4 case (1); 3: the effector-failure table (Case 1, nominal truth; run 0 no failure, "
                         "runs 1-8 one surface stuck at t = 100 s; use --runs 9 --dispersion none; see --failures)")
-    p.add_argument("--failures", choices=("stuck", "hardover"), default="stuck",
+    p.add_argument("--failures", choices=("stuck", "hardover", "all"), default="stuck",
                    help="Case-3 table: stuck (default; 9 runs: each surface stuck where it is at t = 100 s) or "
                         "hardover (17 runs: run 0 no failure, runs 1-8 each surface driven to +40 deg and held "
-                        "there at t = 100 s, runs 9-16 to -40 deg; use --runs 17 --dispersion none)")
+                        "there at t = 100 s, runs 9-16 to -40 deg; use --runs 17 --dispersion none) or all "
+                        "(25 runs: run 0, then stuck, +40 deg, -40 deg on each surface)")
+    p.add_argument("--effectors", default=None, metavar="SET",
+                   help="Case 3 only: the vehicle's effectors, 'realistic' (rlv_igc.vehicle.realistic_vehicle: "
+                        "winged-cone moment tables, hydraulic actuators, reaction-control jets; beyond the "
+                        "paper) instead of the vehicle file's (default)")
+    p.add_argument("--jets", default=None, metavar="SCHEDULE",
+                   help="with --effectors realistic: the jets' hand-over schedule "
+                        "(rlv_igc.vehicle.JET_SCHEDULES; default pitch_kept)")
+    p.add_argument("--failure-time", type=float, default=None, metavar="S",
+                   help="Case 3: time of the failure, s (default 100; the realistic vehicle's peak-qbar "
+                        "time is rlv_igc.campaign.PEAK_QBAR_TIME)")
     p.add_argument("--t-final", type=float, default=1500.0, metavar="S", help="time limit of each flight, s (1500)")
     p.add_argument("--dispersion", choices=("full", "paper", "none"), default="full",
                    help="full: every dispersion at its default width (rlv_igc.campaign.Dispersion); paper: the "
@@ -1168,6 +1179,12 @@ def _campaign_run(args):
     if vkw:
         _vehicle(args)                      # a bad vehicle file is a user error before any cluster starts
     mkw = {} if args.path_margin is None else {"path_margin": args.path_margin}
+    if args.effectors is not None:
+        mkw["effectors"] = args.effectors
+    if args.jets is not None:
+        mkw["jets"] = args.jets
+    if args.failure_time is not None:
+        mkw["failure_time"] = args.failure_time
     spec = CampaignSpec(args.runs, seed=args.seed, case=args.case, t_final=args.t_final,
                         dispersion={"full": Dispersion, "paper": Dispersion.paper, "none": Dispersion.none}[args.dispersion](),
                         guidance=args.guidance, failures=args.failures, estimator=args.estimator == "on",

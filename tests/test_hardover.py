@@ -49,7 +49,7 @@ def test_hardover_table_covers_each_surface_at_both_limits(vehicle):
     assert c0.failed_surface is None and repr(c0) == repr(failure_case(vehicle, 0))   # the same reference flight
     c = failure_case(vehicle, 9 + 7, table="hardover")
     assert (c.failed_surface, c.failure_mode, c.name) == (7, "hardover-", f"case3/{SURFACES[7]}/hardover-")
-    with pytest.raises(DomainError, match=r"Case-3 table must be one of \('stuck', 'hardover'\); found 'float'"):
+    with pytest.raises(DomainError, match=r"Case-3 table must be one of \('stuck', 'hardover', 'all'\); found 'float'"):
         failure_case(vehicle, 1, table="float")
     with pytest.raises(DomainError, match=r"in 0..16 .*; found 17"):
         failure_case(vehicle, 17, table="hardover")
@@ -62,7 +62,7 @@ def test_campaign_spec_takes_the_hardover_table():
     assert "failures" not in CampaignSpec(9, case=3, dispersion=none).settings()   # the stores before the field
     with pytest.raises(ValueError, match=r"Case 3 \('hardover' table\) has 17 runs"):
         CampaignSpec(18, case=3, dispersion=none, failures="hardover")
-    with pytest.raises(DomainError, match=r"failures must be one of \('stuck', 'hardover'\); found 'hard'"):
+    with pytest.raises(DomainError, match=r"failures must be one of \('stuck', 'hardover', 'all'\); found 'hard'"):
         CampaignSpec(17, case=3, dispersion=none, failures="hard")
     with pytest.raises(DomainError, match=r"failures='hardover' is a Case-3 table; found case=1"):
         CampaignSpec(17, failures="hardover")

@@ -19,7 +19,8 @@ from rlv_igc.campaign.dispersion import (Dispersion, draw, run_seed, truth_vehic
                                          corner_draws, TRUTH_SCALES)
 from rlv_igc.campaign.store import ResultStore, flatten
 from rlv_igc.campaign.failures import (
-    FAILURE_TIME, CASE3_RUNS, CASE3_TABLES, case3_runs, failure_analysis, failure_case, failure_run,
+    FAILURE_TIME, PEAK_QBAR_TIME, CASE3_RUNS, CASE3_TABLES, EFFECTOR_SETS, case3_runs,
+    effector_set_settings, failure_analysis, failure_case, failure_run, failure_verdict,
 )
 from rlv_igc.campaign.runner import (
     CampaignSpec, campaign_case, run_one, run_campaign, nominal_vehicle, progress_bar, provenance,
@@ -31,6 +32,6 @@ __all__ = [
     "Dispersion", "draw", "run_seed", "truth_vehicle", "dispersed_case", "DRAW_ORDER", "corner_draws", "TRUTH_SCALES",
     "ResultStore", "flatten", "CampaignSpec", "campaign_case", "run_one", "run_campaign", "nominal_vehicle",
     "progress_bar", "provenance", "FAILURE_TIME", "CASE3_RUNS", "CASE3_TABLES", "case3_runs", "failure_run", "failure_case",
-    "failure_analysis", "CORNER_FLIGHTS", "corner_case", "corner_flight", "expected_multipliers",
+    "failure_analysis", "PEAK_QBAR_TIME", "EFFECTOR_SETS", "effector_set_settings", "failure_verdict", "CORNER_FLIGHTS", "corner_case", "corner_flight", "expected_multipliers",
     "ROBUST_CAMPAIGNS",
 ]

@@ -45,7 +45,8 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 from rlv_igc.campaign.dispersion import Dispersion, dispersed_case, draw, run_seed
-from rlv_igc.campaign.failures import CASE3_TABLES, case3_runs, failure_analysis, failure_case
+from rlv_igc.campaign.failures import (CASE3_TABLES, EFFECTOR_SETS, FAILURE_TIME, case3_runs,
+                                       effector_set_settings, failure_analysis, failure_case)
 from rlv_igc.campaign.store import ResultStore, flatten
 from rlv_igc.control.gains import PRESETS
 from rlv_igc.errors import ClusterError, DataFileError, DomainError, InputTypeError, check_real
@@ -118,6 +119,23 @@ class CampaignSpec:
         (default :data:`rlv_igc.simulation.DENSITY_UNCERTAINTY`, 0.10);
         recorded when not 0: the stores written before it existed read back
         as 0 and replay as they were flown.
+    effectors : {None, "realistic"}, optional
+        The vehicle's effectors (:data:`rlv_igc.campaign.EFFECTOR_SETS`;
+        issue 19, beyond the paper): None (default) the vehicle file's;
+        ``"realistic"`` :func:`rlv_igc.vehicle.realistic_vehicle` (the
+        winged-cone moment tables, the hydraulic actuators and the jets of
+        schedule ``jets``) in the truth and the flight software alike.
+        ``vehicle`` must then be None. Recorded when not None, with the
+        files it reads (:func:`rlv_igc.campaign.effector_set_settings`).
+    jets : str, optional
+        The jets' hand-over schedule of ``effectors="realistic"``
+        (:data:`rlv_igc.vehicle.JET_SCHEDULES`, default ``"pitch_kept"``).
+    failure_time : float, optional
+        Case 3: the time of the failure, s (default
+        :data:`rlv_igc.campaign.FAILURE_TIME`, 100 s; e.g.
+        :data:`rlv_igc.campaign.PEAK_QBAR_TIME`). Recorded when not the
+        default or with ``effectors`` set (the stores written before the
+        field keep their settings).
 
     Raises
     ------
@@ -160,8 +178,33 @@ class CampaignSpec:
     terminal: str = "feedback"
     path_protection: bool = True
     density_uncertainty: float = DENSITY_UNCERTAINTY
+    effectors: str = None
+    jets: str = "pitch_kept"
+    failure_time: float = FAILURE_TIME
 
     def __post_init__(self):
+        from rlv_igc.vehicle import JET_SCHEDULES
+
+        if not (self.effectors is None or (isinstance(self.effectors, str)
+                                           and self.effectors in EFFECTOR_SETS)):
+            raise DomainError(f"effectors must be None or one of {EFFECTOR_SETS}; "
+                              f"found {self.effectors!r}")
+        if not (isinstance(self.jets, str) and self.jets in JET_SCHEDULES):
+            raise DomainError(f"jets must be one of {JET_SCHEDULES}; found {self.jets!r}")
+        if self.effectors is None and self.jets != "pitch_kept":
+            raise DomainError(f"jets={self.jets!r} is a schedule of effectors='realistic'; "
+                              f"found effectors=None")
+        if self.effectors is not None and self.case != 3:
+            raise DomainError(f"effectors={self.effectors!r} is flown in Case 3 only (the dispersed "
+                              f"truth of Cases 1-2 scales the surrogate vehicle); found "
+                              f"case={self.case!r}")
+        if self.effectors is not None and self.vehicle is not None:
+            raise DomainError(f"effectors={self.effectors!r} flies the winged-cone vehicle "
+                              f"file; vehicle must be None, found {self.vehicle!r}")
+        object.__setattr__(self, "failure_time", check_real(
+            "failure_time (s)", self.failure_time, low=0.0))
+        if self.case != 3 and self.failure_time != FAILURE_TIME:
+            raise DomainError(f"failure_time is a Case-3 setting; found case={self.case!r}")
         object.__setattr__(self, "density_uncertainty", check_real(
             "density_uncertainty", self.density_uncertainty, low=0.0, high=1.0, high_open=True))
         if not (isinstance(self.terminal, str) and self.terminal in TERMINAL_MODES):
@@ -195,6 +238,9 @@ class CampaignSpec:
             raise DomainError(f"failures must be one of {tuple(CASE3_TABLES)}; found {self.failures!r}")
         if self.case != 3 and self.failures != "stuck":
             raise DomainError(f"failures={self.failures!r} is a Case-3 table; found case={self.case!r}")
+        if self.case == 3 and not self.failure_time < self.t_final:
+            raise DomainError(f"failure_time must lie before t_final ({self.t_final} s); "
+                              f"found {self.failure_time}")
         if self.case == 3 and self.runs > case3_runs(self.failures):
             raise ValueError(f"Case 3 ({self.failures!r} table) has {case3_runs(self.failures)} runs (no failure, "
                              f"then each failure mode on each surface); found runs={self.runs}")
@@ -211,7 +257,12 @@ class CampaignSpec:
                 **({} if self.terminal == "hold" else {"terminal": self.terminal}),
                 **({"path_protection": True} if self.path_protection else {}),
                 **({"density_uncertainty": self.density_uncertainty} if self.density_uncertainty
-                   else {})}
+                   else {}),
+                **({} if self.effectors is None else
+                   {"effectors": effector_set_settings(self.effectors, self.jets)}),
+                **({"failure_time": self.failure_time}
+                   if self.case == 3 and (self.effectors is not None
+                                          or self.failure_time != FAILURE_TIME) else {})}
 
     @classmethod
     def from_settings(cls, settings):
@@ -235,19 +286,39 @@ class CampaignSpec:
                        navigation_error=settings.get("navigation_error", False),
                        terminal=settings.get("terminal", "hold"),
                        path_protection=settings.get("path_protection", False),
-                       density_uncertainty=settings.get("density_uncertainty", 0.0))
+                       density_uncertainty=settings.get("density_uncertainty", 0.0),
+                       **_effector_keywords(settings.get("effectors")),
+                       failure_time=settings.get("failure_time", FAILURE_TIME))
         except KeyError as e:
             raise DataFileError(f"campaign settings lack the setting {e.args[0]!r}") from None
         except (TypeError, ValueError) as e:
             raise DataFileError(f"campaign settings hold a value the spec refuses: {e}") from None
 
 
-@lru_cache(maxsize=None)
-def nominal_vehicle(path=None):
-    """The nominal vehicle, loaded once per process (so Step 1 is solved once per worker)."""
-    from rlv_igc.vehicle import load_vehicle
+def _effector_keywords(recorded):
+    """``effectors`` and ``jets`` of a recorded ``"effectors"`` block (None: the file's)."""
+    if recorded is None:
+        return {}
+    if not isinstance(recorded, dict):
+        raise TypeError(f"the effectors setting must be a dict; found {recorded!r:.60}")
+    return {"effectors": recorded["set"], "jets": recorded["jets"]}
 
-    return load_vehicle(path)
+
+@lru_cache(maxsize=None)
+def nominal_vehicle(path=None, effectors=None, jets="pitch_kept"):
+    """The nominal vehicle, loaded once per process (so Step 1 is solved once per worker).
+
+    ``effectors="realistic"``: :func:`rlv_igc.vehicle.realistic_vehicle` ``(jets)``
+    (``path`` must be None).
+    """
+    from rlv_igc.vehicle import load_vehicle, realistic_vehicle
+
+    if effectors is None:
+        return load_vehicle(path)
+    if effectors != "realistic" or path is not None:
+        raise DomainError(f"effectors must be None or 'realistic' (with no vehicle file); "
+                          f"found {effectors!r}, {path!r}")
+    return realistic_vehicle(jets)
 
 
 def campaign_case(spec, index):
@@ -265,7 +336,8 @@ def campaign_case(spec, index):
     (0.06, True, True)
     """
     if spec.case == 3:
-        return failure_case(nominal_vehicle(spec.vehicle), index, t_final=spec.t_final, preset=spec.preset,
+        return failure_case(nominal_vehicle(spec.vehicle, spec.effectors, spec.jets), index,
+                            failure_time=spec.failure_time, t_final=spec.t_final, preset=spec.preset,
                             guidance=spec.guidance, table=spec.failures, path_margin=spec.path_margin,
                             estimator=spec.estimator, navigation_error=spec.navigation_error,
                             terminal=spec.terminal, path_protection=spec.path_protection,

@@ -12,7 +12,7 @@ from rlv_igc.campaign import statistics as st
 from rlv_igc.figures import styled
 
 __all__ = ["outcome_figure", "terminal_error_figure", "draw_scatter_figure", "solve_time_figure", "hardover_figure",
-           "DPI", "OUTCOME_LABELS"]
+           "failure_outcome_figure", "DPI", "OUTCOME_LABELS"]
 
 DPI = 150
 
@@ -177,3 +177,58 @@ def hardover_figure(rows):
     fig.tight_layout()
     return {"surfaces": list(SURFACES), "cancel_reach": data["analysis.min_cancel_reach"],
             "coupled_reach": data["analysis.min_coupled_reach"], "figure": fig}
+
+
+#: The failure modes of the ``"all"`` Case-3 table, in row order, and their labels.
+_MODES = (("stuck", "stuck"), ("hardover+", "+40 deg"), ("hardover-", "-40 deg"))
+
+
+@styled
+def failure_outcome_figure(stores):
+    """Every Case-3 run of one or more ``"all"``-table stores: met (35) or not, and how long it flew on.
+
+    Parameters
+    ----------
+    stores : dict
+        ``{label: rows}`` (e.g. the failure at 100 s and at peak q-bar); the
+        rows of :func:`rlv_igc.campaign.statistics.load`.
+
+    Returns
+    -------
+    dict
+        ``surfaces``, ``rows`` (one label per mode and store), ``met`` (bool,
+        shape (rows, 8)), ``flown_s`` (the flight time after the failure, s,
+        NaN where no such run is stored) and ``figure``: one cell per run,
+        green where (35) is met, red where not, with the seconds flown after
+        the failure written in the red cells.
+    """
+    from rlv_igc.vehicle.moments import SURFACES
+
+    plt = _plt()
+    labels, met, flown = [], [], []
+    for name, rows in stores.items():
+        for mode, lab in _MODES:
+            m, f = np.zeros(len(SURFACES), dtype=bool), np.full(len(SURFACES), np.nan)
+            for r in rows:
+                if r.get("failure.mode") == mode:
+                    j = int(r["failure.surface"])
+                    m[j] = bool(r["meets_taem_tolerance"])
+                    f[j] = float(r["flight_time_s"]) - float(r["failure.time_s"])
+            labels.append(f"{name}: {lab}")
+            met.append(m)
+            flown.append(f)
+    met, flown = np.array(met), np.array(flown)
+    fig, ax = plt.subplots(figsize=(7.5, 0.45 * len(labels) + 1.0), dpi=DPI)
+    colour = np.where(np.isnan(flown), 0.5, np.where(met, 1.0, 0.0))
+    ax.imshow(colour, cmap="RdYlGn", vmin=0.0, vmax=1.0, aspect="auto")
+    for i in range(len(labels)):
+        for j in range(len(SURFACES)):
+            if np.isfinite(flown[i, j]):
+                ax.text(j, i, "met" if met[i, j] else f"{flown[i, j]:.0f} s", ha="center",
+                        va="center", fontsize=7)
+    ax.set_xticks(np.arange(len(SURFACES)), SURFACES)
+    ax.set_yticks(np.arange(len(labels)), labels, fontsize=8)
+    ax.set_title("Case 3 on the realistic vehicle: (35) met, or seconds flown after the failure",
+                 fontsize=9)
+    fig.tight_layout()
+    return {"surfaces": list(SURFACES), "rows": labels, "met": met, "flown_s": flown, "figure": fig}

@@ -386,7 +386,8 @@ class Case:
         its upper / lower deflection limit (31), +-40 deg, and stays there;
         see :func:`failure_angle`): from the failure time on, the truth and
         the allocator both hold the surface there (the allocator is told and
-        reallocates over the other seven; Case 3, beyond the paper).
+        reallocates over the other seven; Case 3, beyond the paper; with
+        actuators the truth's surface gets there at its actuator's rate).
         ``solve_budget`` (wall-time budget of each re-solve, s; default
         None: the update interval ``guidance_period`` on the ``measured``
         clock, no limit on the deterministic ``fixed`` clock; ``math.inf``:
@@ -634,9 +635,16 @@ def failure_angle(mode, previous, lower, upper):
     -------
     float
         ``previous`` (``"stuck"``), 0 (``"zero"``), ``upper``
-        (``"hardover+"``) or ``lower`` (``"hardover-"``). The jump is
-        instantaneous: *surrogate*, the paper has no actuator model (no rate
-        limit, no lag), so a hard-over reaches its limit within the sample.
+        (``"hardover+"``) or ``lower`` (``"hardover-"``). On ideal surfaces
+        (the paper's: no actuator model) the jump is instantaneous, so a
+        hard-over reaches its limit within the sample. On a vehicle with
+        actuators (issue 19) the angle is the failed actuator's *command*:
+        a hard-over runs away to the limit at the actuator's rate limit
+        (20 deg/s elevons and rudders, 5 deg/s flaps) through its
+        second-order dynamics, and a stuck surface is a servo's fail-hold
+        (commanded to hold the position it had). The allocator is told the
+        held angle from the failure on, also while the surface is still
+        running there.
 
     Raises
     ------

@@ -562,7 +562,61 @@ def fly(case, *, offline=None, progress=None, kernel_backend="compiled"):
             "surface": int(case.failed_surface), "mode": case.failure_mode, "time_s": float(case.failure_time),
             "happened": failure is not None,
             "held_deg": None if failure is None else float(np.rad2deg(failure[1]))}
+        if failure is not None and (truth.actuators is not None or vehicle.rcs is not None):
+            history.meta["summary"]["failure"].update(_after_failure(truth, vehicle, raw, failure,
+                                                                     dt))
     return history
+
+
+#: A failed surface within this of its held angle has arrived there, rad (0.01 deg).
+ARRIVED_TOL = np.deg2rad(0.01)
+
+
+def _after_failure(truth, vehicle, raw, failure, dt):
+    """What the actuators and the jets did from the failure on (beyond the paper, issue 19).
+
+    With actuators, the failed surface's actuator is commanded to its held
+    angle from the failure on (a hard-over runs there at its rate limit; a
+    stuck surface holds the position it had, a servo's fail-hold). Full-rate
+    records, from the failure sample on.
+
+    Returns
+    -------
+    dict
+        With actuators: ``runaway_s`` (time until the failed surface is within
+        :data:`ARRIVED_TOL` of its held angle; None if never), ``held_drift_deg``
+        (its largest distance from the held angle after that; None if never
+        there), ``time_rate_limited_after_s`` (8: samples at the rate limit
+        times ``dt``, failed surface included), ``peak_rate_after_deg_s`` (8).
+        With jets: ``jets_used_after_s``, ``jets_at_limit_after_s`` (3: roll,
+        pitch, yaw; ``|M_rcs| > 1e-6 T`` and ``>= (1 - 1e-9) T``),
+        ``jets_peak_after_ftlbf`` (3).
+    """
+    from rlv_igc.simulation.actuation import RATE_LIMITED_RTOL
+    from rlv_igc.simulation.fastloop import RECORD_SLICES
+
+    j, held, k = failure
+    R = raw[k:]
+    out = {}
+    if truth.actuators is not None:
+        d = R[:, RECORD_SLICES["delta"]][:, j]
+        gap = np.abs(d - held)
+        there = np.flatnonzero(gap <= ARRIVED_TOL)
+        rate = R[:, RECORD_SLICES["delta_rate"]]
+        lim = np.asarray(truth.actuators.rate_limit, dtype=float)
+        out.update(runaway_s=float(there[0] * dt) if there.size else None,
+                   held_drift_deg=(float(np.rad2deg(gap[there[0]:].max())) if there.size
+                                   else None),
+                   time_rate_limited_after_s=[
+                       float(c * dt) for c in (rate >= (1.0 - RATE_LIMITED_RTOL) * lim).sum(axis=0)],
+                   peak_rate_after_deg_s=[float(v) for v in np.rad2deg(rate.max(axis=0))])
+    if vehicle.rcs is not None:
+        m = np.abs(R[:, RECORD_SLICES["M_rcs"]])
+        T = np.asarray(vehicle.rcs.torque_limit, dtype=float)
+        out.update(jets_used_after_s=[float(c * dt) for c in (m > 1e-6 * T).sum(axis=0)],
+                   jets_at_limit_after_s=[float(c * dt) for c in (m >= (1 - 1e-9) * T).sum(axis=0)],
+                   jets_peak_after_ftlbf=[float(v) for v in m.max(axis=0)])
+    return out
 
 
 def _history(case, raw, taem, stop, message, start, t_update, solve_time, solve_ok, jump_a, jump_s,

@@ -1,0 +1,208 @@
+"""Case 3 on the realistic vehicle (issue 19 section 5): the settings, the hard-over through an
+actuator, the committed stores and the physics of their rows.
+
+The realistic vehicle (:func:`rlv_igc.vehicle.realistic_vehicle`: winged-cone moment tables,
+hydraulic actuators, the Orbiter's aft jets with the pitch jets kept to Mach 1) flies the
+``"all"`` table (run 0 the reference; runs 1-8 stuck, 9-16 hard-over to +40 deg, 17-24 to
+-40 deg) with the failure at 100 s (``case3-realistic``) and at the reference flight's
+peak-q-bar time :data:`rlv_igc.campaign.PEAK_QBAR_TIME` (``case3-realistic-peakq``).
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from rlv_igc.campaign import (FAILURE_TIME, PEAK_QBAR_TIME, CampaignSpec, Dispersion,
+                              case3_runs, effector_set_settings, failure_analysis, failure_case,
+                              failure_run, failure_verdict)
+from rlv_igc.campaign import statistics as st
+from rlv_igc.errors import DataFileError, DomainError
+from rlv_igc.simulation.closed_loop import fly
+from rlv_igc.vehicle import realistic_vehicle
+from rlv_igc.vehicle.moments import SURFACES
+
+#: The committed stores and their failure times, s.
+STORES = {"case3-realistic": FAILURE_TIME, "case3-realistic-peakq": PEAK_QBAR_TIME}
+
+#: The Sect. 4 options the realistic vehicle's Case 1 is flown with (NAMED_FLIGHTS["case1/+0.3"]).
+SECT4 = dict(path_protection=False, density_uncertainty=0.0)
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    return realistic_vehicle()
+
+
+# --- the settings ------------------------------------------------------------------------
+
+def test_all_table_is_stuck_then_both_hardovers():
+    assert case3_runs("all") == 25
+    runs = [failure_run(i, "all") for i in range(1, 25)]
+    assert runs == ([(j, "stuck") for j in range(8)] + [(j, "hardover+") for j in range(8)]
+                    + [(j, "hardover-") for j in range(8)])
+    with pytest.raises(DomainError, match=r"in 0..24 .*; found 25"):
+        failure_run(25, "all")
+
+
+def test_spec_records_the_effectors_and_the_failure_time():
+    none = Dispersion.none()
+    spec = CampaignSpec(25, case=3, dispersion=none, failures="all", effectors="realistic",
+                        failure_time=PEAK_QBAR_TIME)
+    s = spec.settings()
+    assert s["effectors"] == effector_set_settings("realistic", "pitch_kept")
+    assert s["effectors"]["vehicle_file"] == "vehicle_wingedcone.toml"
+    assert s["failure_time"] == PEAK_QBAR_TIME and CampaignSpec.from_settings(s) == spec
+    # the default: neither recorded (the stores flown before keep their settings)
+    old = CampaignSpec(17, case=3, dispersion=none, failures="hardover").settings()
+    assert "effectors" not in old and "failure_time" not in old
+    assert "failure_time" in CampaignSpec(9, case=3, dispersion=none, failure_time=50.0).settings()
+
+
+@pytest.mark.parametrize("kw, message", [
+    (dict(effectors="ideal"), r"effectors must be None or one of \('realistic',\); found 'ideal'"),
+    (dict(effectors="realistic", case=1, dispersion=Dispersion()),
+     r"effectors='realistic' is flown in Case 3 only"),
+    (dict(effectors="realistic", vehicle="x.toml"), r"vehicle must be None, found 'x.toml'"),
+    (dict(effectors="realistic", jets="always"), r"jets must be one of \('orbiter', "),
+    (dict(jets="mach1"), r"jets='mach1' is a schedule of effectors='realistic'"),
+    (dict(failure_time=-1.0), r"failure_time \(s\) must be in \[0.0, inf\); found -1.0"),
+    (dict(failure_time=1500.0), r"failure_time must lie before t_final \(1500.0 s\); found 1500.0"),
+    (dict(failure_time="100"), r"failure_time"),
+    (dict(case=1, failure_time=50.0, dispersion=Dispersion()),
+     r"failure_time is a Case-3 setting; found case=1"),
+])
+def test_bad_settings_are_named_errors(kw, message):
+    args = {"case": 3, "dispersion": Dispersion.none(), **kw}
+    with pytest.raises((DomainError, TypeError), match=message):
+        CampaignSpec(9, **args)
+
+
+def test_a_damaged_effectors_block_is_a_data_file_error():
+    s = CampaignSpec(25, case=3, dispersion=Dispersion.none(), failures="all",
+                     effectors="realistic").settings()
+    for bad in ("realistic", {"set": "realistic"}, {"set": "ideal", "jets": "pitch_kept"}):
+        with pytest.raises(DataFileError):
+            CampaignSpec.from_settings({**s, "effectors": bad})
+
+
+def test_cli_refuses_a_bad_effector_set(capsys):
+    from rlv_igc.cli import main
+
+    assert main(["campaign", "--case", "3", "--runs", "2", "--dispersion", "none", "--out",
+                 "/nonexistent/never", "--effectors", "ideal"]) == 2
+    assert "effectors must be None or one of ('realistic',); found 'ideal'" in capsys.readouterr().err
+
+
+# --- the hard-over through an actuator ----------------------------------------------------
+
+T_FAIL = 1.0    # s: early, so that a short flight sees the runaway
+
+
+@pytest.mark.slow
+def test_hardover_runs_away_at_the_rate_limit_on_both_paths(vehicle):
+    """REI to +40 deg at 1 s: the allocator holds +40 deg at once, the actuator runs there at its
+    20 deg/s limit, in the compiled loop and the Python reference alike."""
+    index = 9 + 0
+    c = failure_case(vehicle, index, failure_time=T_FAIL, t_final=T_FAIL + 3.0, record_every=1,
+                     table="all", **SECT4)
+    j, mode = failure_run(index, "all")
+    fast, ref = fly(c), fly(c, kernel_backend="numpy")
+    R = np.deg2rad(20.0)
+    assert vehicle.actuators.rate_limit[j] == pytest.approx(R)
+    for h in (fast, ref):
+        f = h.meta["summary"]["failure"]
+        assert f["held_deg"] == pytest.approx(40.0) and f["happened"]
+        after = h.t >= T_FAIL
+        d, dc = h.channels["delta"][:, j], h.channels["delta_cmd"][:, j]
+        assert np.all(dc[after] == np.deg2rad(40.0))                  # the allocator holds the limit
+        d0 = d[np.argmax(after)]
+        # the surface runs at the rate limit: arrival no earlier than the distance over the rate
+        assert f["runaway_s"] >= (np.deg2rad(40.0) - d0) / R - 0.005
+        assert f["runaway_s"] <= (np.deg2rad(40.0) - d0) / R + 0.5    # plus the second-order lag
+        assert max(f["peak_rate_after_deg_s"]) <= 20.0 * (1 + 1e-9)
+        assert f["time_rate_limited_after_s"][j] >= 0.5 * f["runaway_s"]
+        assert np.all(np.diff(d[after]) <= R * 0.005 * (1 + 1e-9))     # never faster than the limit
+    for name in ("delta", "delta_cmd", "M", "M_cmd", "alpha", "beta", "sigma", "p", "q", "r"):
+        a, b = np.asarray(fast.channels[name]), np.asarray(ref.channels[name])
+        assert np.abs(a - b).max() <= 1e-5 * max(np.abs(b).max(), 1e-30), name
+    ff, fr = fast.meta["summary"]["failure"], ref.meta["summary"]["failure"]
+    assert ff["runaway_s"] == pytest.approx(fr["runaway_s"], abs=0.005)   # within one sample
+
+
+# --- the committed stores ---------------------------------------------------------------------
+
+def _store(name):
+    try:
+        return st.load(st.committed_store(name))
+    except FileNotFoundError as e:       # pragma: no cover - the stores are committed
+        pytest.fail(str(e))
+
+
+@pytest.mark.parametrize("name", sorted(STORES))
+def test_committed_store_matches_its_settings(name):
+    rows, settings, prov = _store(name)
+    spec = CampaignSpec.from_settings(settings)
+    assert spec.case == 3 and spec.failures == "all" and spec.effectors == "realistic"
+    assert spec.failure_time == STORES[name] and spec.jets == "pitch_kept"
+    assert settings["effectors"] == effector_set_settings("realistic", "pitch_kept")
+    assert spec.path_protection is False and spec.density_uncertainty == 0.0      # Sect. 4's
+    assert [r["index"] for r in rows] == list(range(spec.runs)) and spec.runs == 25
+    assert prov["git_commit"]
+    assert rows[0].get("failure.surface") is None and rows[0]["case"] == "case3/none"
+    for r in rows[1:]:
+        j, mode = failure_run(r["index"], "all")
+        assert r["failure.surface"] == j and r["failure.mode"] == mode
+        assert r["failure.time_s"] == STORES[name] and r["failure.happened"]
+        assert r["error"] is None
+        assert r["case"] == (f"case3/{SURFACES[j]}" if mode == "stuck"
+                             else f"case3/{SURFACES[j]}/{mode}")
+
+
+@pytest.mark.parametrize("name", sorted(STORES))
+def test_stored_rows_obey_the_actuators(name):
+    """Hard-over rows held at +-40 deg, stuck rows where the surface was; no rate over its limit."""
+    rows, settings, _ = _store(name)
+    rate = np.asarray(rows[0]["actuator.rate_limit_deg_s"], dtype=float)
+    for r in rows:
+        assert np.all(np.asarray(r["actuator.peak_rate_deg_s"]) <= rate * (1 + 1e-9))
+    for r in rows[1:]:
+        j, mode = r["failure.surface"], r["failure.mode"]
+        af = r["analysis.at_failure.held_deg"]
+        if mode == "stuck":
+            assert abs(r["failure.held_deg"]) < 40.0 and af == r["failure.held_deg"]
+            # the fail-hold servo: at its angle within a sample or two, then it stays
+            if r["analysis.runaway_s"] is not None:
+                assert r["analysis.runaway_s"] <= 0.5
+                assert r["analysis.held_drift_deg"] <= 0.05
+        else:
+            sign = 1.0 if mode == "hardover+" else -1.0
+            assert r["failure.held_deg"] == sign * 40.0 == af
+            if r["analysis.runaway_s"] is not None:       # arrived: at the rate limit on the way
+                assert r["analysis.runaway_s"] >= 1.0        # >= 20 deg at 20 deg/s (or 5 deg/s)
+                assert r["analysis.held_drift_deg"] <= 0.05
+                assert r["max_deflection_deg"] == pytest.approx(40.0, abs=1e-6)
+                assert r["analysis.time_rate_limited_after_s"][j] > 0.0
+        assert len(r["analysis.jets_used_after_s"]) == 3
+        assert r["meets_taem_tolerance"] == (failure_verdict(r) == "met")
+
+
+def test_peak_qbar_time_is_the_reference_rows_and_both_references_agree():
+    a, _, _ = _store("case3-realistic")
+    b, _, _ = _store("case3-realistic-peakq")
+    assert a[0]["meets_taem_tolerance"] and b[0]["meets_taem_tolerance"]
+    for key in ("path_max.dynamic_pressure", "terminal_error.at_stop.h_ft", "flight_time_s"):
+        assert a[0][key] == pytest.approx(b[0][key], rel=1e-9), key
+    assert FAILURE_TIME < PEAK_QBAR_TIME < a[0]["flight_time_s"]
+
+
+@pytest.mark.slow
+def test_peak_qbar_time_from_the_reference_flight(vehicle):
+    """:data:`PEAK_QBAR_TIME` is where the reference flight's q-bar peaks (0.1 s records)."""
+    h = fly(failure_case(vehicle, 0, table="all", **SECT4))
+    q = np.asarray(h.channels["dynamic_pressure"])
+    assert h.t[int(np.argmax(q))] == pytest.approx(PEAK_QBAR_TIME, abs=1e-9)
+    rows, _, _ = _store("case3-realistic")
+    assert float(q.max()) == pytest.approx(rows[0]["path_max.dynamic_pressure"], abs=0.05)
+    a = failure_analysis(h)
+    assert a["held_drift_deg"] is None and "min_coupled_reach_jets" in a
