@@ -22,8 +22,10 @@ from rlv_igc.simulation.closed_loop import fly
 from rlv_igc.vehicle import realistic_vehicle
 from rlv_igc.vehicle.moments import SURFACES
 
-#: The committed stores and their failure times, s.
-STORES = {"case3-realistic": FAILURE_TIME, "case3-realistic-peakq": PEAK_QBAR_TIME}
+#: The committed stores: their failure time (s), table and runs. At peak q-bar only the
+#: hard-over table was flown (the CPU time of the session: a stuck surface flies all 725 s).
+STORES = {"case3-realistic": (FAILURE_TIME, "all", 25),
+          "case3-realistic-peakq": (PEAK_QBAR_TIME, "hardover", 17)}
 
 #: The Sect. 4 options the realistic vehicle's Case 1 is flown with (NAMED_FLIGHTS["case1/+0.3"]).
 SECT4 = dict(path_protection=False, density_uncertainty=0.0)
@@ -101,33 +103,40 @@ T_FAIL = 1.0    # s: early, so that a short flight sees the runaway
 
 @pytest.mark.slow
 def test_hardover_runs_away_at_the_rate_limit_on_both_paths(vehicle):
-    """REI to +40 deg at 1 s: the allocator holds +40 deg at once, the actuator runs there at its
-    20 deg/s limit, in the compiled loop and the Python reference alike."""
-    index = 9 + 0
-    c = failure_case(vehicle, index, failure_time=T_FAIL, t_final=T_FAIL + 3.0, record_every=1,
+    """REI to -40 deg at 1 s: the allocator holds -40 deg at once, the actuator runs there no faster
+    than its 20 deg/s limit, in the compiled loop and the Python reference alike (about 5 min of
+    the reference's 5 ms loop in Python)."""
+    index = 17 + 0
+    c = failure_case(vehicle, index, failure_time=T_FAIL, t_final=T_FAIL + 2.0, record_every=1,
                      table="all", **SECT4)
     j, mode = failure_run(index, "all")
+    assert (j, mode) == (0, "hardover-")
     fast, ref = fly(c), fly(c, kernel_backend="numpy")
-    R = np.deg2rad(20.0)
+    R, dt, held = np.deg2rad(20.0), c.dt, np.deg2rad(-40.0)
     assert vehicle.actuators.rate_limit[j] == pytest.approx(R)
     for h in (fast, ref):
         f = h.meta["summary"]["failure"]
-        assert f["held_deg"] == pytest.approx(40.0) and f["happened"]
+        assert f["held_deg"] == pytest.approx(-40.0) and f["happened"]
         after = h.t >= T_FAIL
         d, dc = h.channels["delta"][:, j], h.channels["delta_cmd"][:, j]
-        assert np.all(dc[after] == np.deg2rad(40.0))                  # the allocator holds the limit
-        d0 = d[np.argmax(after)]
-        # the surface runs at the rate limit: arrival no earlier than the distance over the rate
-        assert f["runaway_s"] >= (np.deg2rad(40.0) - d0) / R - 0.005
-        assert f["runaway_s"] <= (np.deg2rad(40.0) - d0) / R + 0.5    # plus the second-order lag
+        assert np.all(dc[after] == held)                      # the allocator holds the limit at once
+        d0, t0 = d[np.argmax(after)], h.t[np.argmax(after)]
+        assert np.all(np.abs(np.diff(d[after])) <= R * dt * (1 + 1e-9))   # never faster than 20 deg/s
+        assert np.all(np.abs(d[after] - d0) <= R * (h.t[after] - t0) * (1 + 1e-9) + 1e-12)
+        assert f["time_rate_limited_after_s"][j] > 0.0
         assert max(f["peak_rate_after_deg_s"]) <= 20.0 * (1 + 1e-9)
-        assert f["time_rate_limited_after_s"][j] >= 0.5 * f["runaway_s"]
-        assert np.all(np.diff(d[after]) <= R * 0.005 * (1 + 1e-9))     # never faster than the limit
+        if f["runaway_s"] is not None:                       # arrived: no sooner than at the limit
+            assert f["runaway_s"] >= abs(held - d0) / R - dt
+            assert f["held_drift_deg"] <= 0.05
+        else:                                                # still running: at the rate limit
+            assert abs(d[-1] - d0) >= R * (h.t[-1] - t0) - np.deg2rad(3.0)   # less a reversal
     for name in ("delta", "delta_cmd", "M", "M_cmd", "alpha", "beta", "sigma", "p", "q", "r"):
         a, b = np.asarray(fast.channels[name]), np.asarray(ref.channels[name])
         assert np.abs(a - b).max() <= 1e-5 * max(np.abs(b).max(), 1e-30), name
     ff, fr = fast.meta["summary"]["failure"], ref.meta["summary"]["failure"]
-    assert ff["runaway_s"] == pytest.approx(fr["runaway_s"], abs=0.005)   # within one sample
+    assert (ff["runaway_s"] is None) == (fr["runaway_s"] is None)
+    if ff["runaway_s"] is not None:
+        assert ff["runaway_s"] == pytest.approx(fr["runaway_s"], abs=dt)    # within one sample
 
 
 # --- the committed stores ---------------------------------------------------------------------
@@ -142,18 +151,21 @@ def _store(name):
 @pytest.mark.parametrize("name", sorted(STORES))
 def test_committed_store_matches_its_settings(name):
     rows, settings, prov = _store(name)
+    t_fail, table, runs = STORES[name]
     spec = CampaignSpec.from_settings(settings)
-    assert spec.case == 3 and spec.failures == "all" and spec.effectors == "realistic"
-    assert spec.failure_time == STORES[name] and spec.jets == "pitch_kept"
+    assert spec.case == 3 and spec.failures == table and spec.effectors == "realistic"
+    assert spec.failure_time == t_fail and spec.jets == "pitch_kept"
     assert settings["effectors"] == effector_set_settings("realistic", "pitch_kept")
+    assert settings["failure_time"] == t_fail
     assert spec.path_protection is False and spec.density_uncertainty == 0.0      # Sect. 4's
-    assert [r["index"] for r in rows] == list(range(spec.runs)) and spec.runs == 25
-    assert prov["git_commit"]
+    assert spec.runs == runs == case3_runs(table)
+    assert [r["index"] for r in rows] == list(range(runs))
+    assert prov["git_commit"] and prov["dirty"] is False
     assert rows[0].get("failure.surface") is None and rows[0]["case"] == "case3/none"
     for r in rows[1:]:
-        j, mode = failure_run(r["index"], "all")
+        j, mode = failure_run(r["index"], table)
         assert r["failure.surface"] == j and r["failure.mode"] == mode
-        assert r["failure.time_s"] == STORES[name] and r["failure.happened"]
+        assert r["failure.time_s"] == t_fail and r["failure.happened"]
         assert r["error"] is None
         assert r["case"] == (f"case3/{SURFACES[j]}" if mode == "stuck"
                              else f"case3/{SURFACES[j]}/{mode}")

@@ -12,7 +12,7 @@ from tests.tolerances import (_TIMING, EXACT, LOCKSTEP_REL, RESOLUTION, approx, 
                               assert_row_replays, store_column_kind, within)
 
 STORES = ("case1-online", "case1-offline", "case1-paper", "case1-margin6", "case3", "case3-hardover",
-          *ROBUST_CAMPAIGNS)
+          "case3-realistic", "case3-realistic-peakq", *ROBUST_CAMPAIGNS)
 
 
 def test_a_rounding_level_miss_passes_and_a_physical_one_fails():

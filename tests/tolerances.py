@@ -139,18 +139,18 @@ _KIND_OF_COLUMN = (
     (r"^(terminal_error\..*|taem)\.V_ftps$", "terminal_V_ftps"),
     (r"^(terminal_error\..*|taem)\.gamma_deg$", "terminal_gamma_deg"),
     (r"^protection\.first_active_t_s$", "limiter_period_s"),
-    (r"(^|[._])t(ime)?_s$", "time_s"),
+    (r"(^|[._])t(ime)?_s$|runaway_s$", "time_s"),
     (r"^max_tracking_error_deg\.", "tracking_error_deg"),
     (r"^max_command_jump_deg\.", "command_jump_deg"),
     (r"^path_(max|limits)\.heat_rate$", "heat_rate"),
     (r"^path_(max|limits)\.dynamic_pressure$", "dynamic_pressure_psf"),
     (r"^path_(max|limits)\.load_factor$", "load_factor_g"),
     (r"shortfall_ftlbf", "shortfall_ftlbf"),
-    (r"_fraction$", "sample_fraction"),
+    (r"_fraction(_jets)?$", "sample_fraction"),
     (r"(held|drift|deflection)_deg$", "surface_angle_deg"),
     (r"authority_ratio\.\w+$", "authority_ratio"),
-    (r"(trim|coupled)_reach$", "reach"),
-    (r"(held_moment_ratio\.\w+|cancel_reach)$|^inertia_error$", "ratio"),
+    (r"(trim|coupled)_reach(_jets)?$", "reach"),
+    (r"(held_moment_ratio\.\w+|cancel_reach(_jets)?)$|^inertia_error$", "ratio"),
     (r"^aero_scale_estimate\.(lift|drag)_scale$", "ratio"),     # the estimates of K_L, K_D
     (r"^aero_scale_estimate\.tau_s$", EXACT),                   # the estimator's setting
     (r"^terminal\.last_(aero|drag)_scale$", "ratio"),           # the terminal predictor's K_L, K_D

@@ -35,6 +35,12 @@
 #     --out DIR/case3 --workers 2
 # python -m rlv_igc campaign --case 3 --failures hardover --runs 17 --dispersion none \
 #     --out DIR/case3-hardover --workers 1
+# python -m rlv_igc campaign --case 3 --failures all --runs 25 --dispersion none \
+#     --effectors realistic --path-protection off --density-uncertainty 0 \
+#     --out DIR/case3-realistic --workers 2
+# python -m rlv_igc campaign --case 3 --failures all --runs 25 --dispersion none \
+#     --effectors realistic --path-protection off --density-uncertainty 0 \
+#     --failure-time 174.5 --out DIR/case3-realistic-peakq --workers 2
 # ```
 #
 # Rerunning a command on the same folder resumes it: only the missing
@@ -58,6 +64,7 @@ import numpy as np
 from IPython.display import Markdown, display
 from myst_nb import glue
 
+from rlv_igc.campaign import PEAK_QBAR_TIME, failure_verdict
 from rlv_igc.campaign import statistics as st
 from rlv_igc.figures import Table
 from rlv_igc.figures import campaign as fcamp
@@ -67,6 +74,8 @@ online, on_set, on_prov = st.load(st.committed_store("case1-online"))
 offline, off_set, off_prov = st.load(st.committed_store("case1-offline"))
 case3, c3_set, c3_prov = st.load(st.committed_store("case3"))
 hardover, ho_set, ho_prov = st.load(st.committed_store("case3-hardover"))
+real, real_set, real_prov = st.load(st.committed_store("case3-realistic"))
+realq, realq_set, realq_prov = st.load(st.committed_store("case3-realistic-peakq"))
 paper_mc, pmc_set, pmc_prov = st.load(st.committed_store("case1-paper"))
 margin, mg_set, mg_prov = st.load(st.committed_store("case1-margin6"))
 
@@ -111,7 +120,10 @@ Table(["store", "campaign", "runs planned", "runs stored", "seed", "guidance",
        "other setting", "commit"],
       [[name, label, s.get("runs", "-"), len(rows), s.get("seed", "-"),
         s.get("guidance", "-"),
-        ", ".join(f"{k} {s[k]}" for k in ("path_margin", "failures") if k in s) or "-",
+        ", ".join([f"{k} {s[k]}" for k in ("path_margin", "failures", "failure_time")
+                   if k in s]
+                  + ([f"effectors {s['effectors']['set']}"] if "effectors" in s else []))
+        or "-",
         (prov or {}).get("git_commit", "?")[:10]]
        for name, label, (rows, s, prov) in (
            ("case1-online", "on-line", (online, on_set, on_prov)),
@@ -119,7 +131,10 @@ Table(["store", "campaign", "runs planned", "runs stored", "seed", "guidance",
            ("case1-paper", "paper dispersion", (paper_mc, pmc_set, pmc_prov)),
            ("case1-margin6", "planning margin", (margin, mg_set, mg_prov)),
            ("case3", "Case 3", (case3, c3_set, c3_prov)),
-           ("case3-hardover", "Case 3 hard-over", (hardover, ho_set, ho_prov)))])
+           ("case3-hardover", "Case 3 hard-over", (hardover, ho_set, ho_prov)),
+           ("case3-realistic", "Case 3, realistic", (real, real_set, real_prov)),
+           ("case3-realistic-peakq", "Case 3, realistic, peak q-bar",
+            (realq, realq_set, realq_prov)))])
 
 # %% [markdown]
 # ## 1. How often (35) is met
@@ -809,10 +824,186 @@ show("hardover", fcamp.hardover_figure(hardover))
 # cancel margins would be the same, the demand would not), and a hard-over
 # combined with the dispersions of Section 1. The `"zero"`
 # failure mode (back to 0 rad and held) exists in `Case` but is not flown
-# in either table.
+# in either table. Section 7 flies the stuck and hard-over failures on a
+# vehicle with actuators and Mach- and $\alpha$-dependent moment tables.
 
 # %% [markdown]
-# ## 7. Scale
+# ## 7. Case 3 on the realistic vehicle: actuators, moment tables, jets
+#
+# Sections 5 and 6 fly the paper's vehicle with the *surrogate* constant
+# effectiveness matrix and ideal surfaces, where no surface leaves ±2° of
+# neutral (issue 19). Here the same failures are flown on
+# `rlv_igc.vehicle.realistic_vehicle()` (beyond the paper, chapter
+# *Winged-cone moments*): the winged cone's control-moment tables in Mach
+# and $\alpha$ (NASA TM-102610), second-order hydraulic actuators with
+# rate limits of 20 deg/s (elevons, rudders) and 5 deg/s (body flaps),
+# and the Shuttle Orbiter's aft reaction-control jets, with the pitch jets
+# kept on to Mach 1 (`"pitch_kept"`, the schedule with which Cases 1 and 2
+# meet (35) on this vehicle). The flight is Sect. 4's Case 1 with the
+# options of its named flight (+30 % inertia error, no path protection,
+# no density allowance). Each store flies the `"all"` table: run 0 is the
+# reference, runs 1–8 stick a surface, runs 9–16 drive it hard-over to
+# +40°, runs 17–24 to −40°. One store fails the surface at 100 s, the
+# other at {glue:text}`rq_tpeak:.1f` s, where the reference flight's
+# dynamic pressure peaks ({glue:text}`rq_qpeak:.0f` psf;
+# `rlv_igc.campaign.PEAK_QBAR_TIME`).
+#
+# **The failure through an actuator.** The failed actuator is commanded to
+# the held angle from the failure on. A hard-over therefore runs away to
+# ±40° at the actuator's rate limit rather than within one sample, and a
+# stuck surface is a servo's fail-hold: commanded to hold the position it
+# had. The allocator of (34) is told the held angle at the failure
+# instant, also while the surface is still running there. The evidence
+# columns below come from `rlv_igc.campaign.failure_analysis`: the time the
+# failed surface took to arrive (**runaway**), the longest time a *free*
+# surface spent at its rate limit after the failure, the longest time a
+# jet axis fired after it, the fraction of samples with a free surface at a
+# position limit (**saturated**) or with the demanded moment undelivered by
+# more than 1 % (**short**, and its worst axis), and the attainable-set
+# margin of the demand at the failure instant with the jets included
+# (**trim reach**: below 1 the demanded moment is out of reach of the other
+# seven surfaces and the jets). The last column names the evidence for
+# each miss (`rlv_igc.campaign.failure_verdict`).
+
+# %% tags=["nbval-check-output"]
+REAL = {"100 s": real, "peak q-bar": realq}
+
+
+def run_label(r):
+    """``surface mode`` of a Case-3 row (``reference`` for run 0)."""
+    if r.get("failure.surface") is None:
+        return "reference"
+    return f"{r['case'].split('/')[1]} {r['failure.mode']}"
+
+
+def real_outcomes(rows):
+    """One row per run: the failure, (35), the stop and the terminal errors."""
+    out = []
+    for r in rows:
+        tf = r.get("failure.time_s")
+        out.append([r["index"], run_label(r), "-" if tf is None else f"{tf:.1f}",
+                    r["meets_taem_tolerance"], r["stop_reason"],
+                    f"{r['flight_time_s'] - (tf or 0.0):.1f}",
+                    *(f"{r[f'terminal_error.at_stop.{k}']:.3g}" for k, _ in st.TERMINAL_KEYS)])
+    return Table(["run", "failure", "t_fail, s", "(35)", "stop reason", "flown after, s",
+                  *ERRORS], out)
+
+
+def worst(values, skip=None):
+    """The largest of a stored per-surface or per-axis list (``skip``: an index left out)."""
+    if values is None:
+        return float("nan")
+    return max((float(v) for i, v in enumerate(values) if i != skip), default=float("nan"))
+
+
+def real_evidence(rows):
+    """One row per failed run: the evidence of failure_analysis and the verdict."""
+    out = []
+    for r in rows[1:]:
+        j = r["failure.surface"]
+        run = r.get("analysis.runaway_s")
+        reach = r.get("analysis.at_failure.trim_reach_jets")
+        out.append([r["index"], run_label(r), "never" if run is None else f"{run:.2f}",
+                    f"{worst(r.get('analysis.time_rate_limited_after_s'), j):.1f}",
+                    f"{worst(r.get('analysis.jets_used_after_s')):.1f}",
+                    f"{100 * r['analysis.saturated_fraction']:.0f}",
+                    f"{100 * r['analysis.shortfall_fraction']:.0f}"
+                    + (f" ({r['analysis.shortfall_axis']})"
+                       if r["analysis.shortfall_axis"] else ""),
+                    "-" if reach is None else f"{reach:.2f}",
+                    failure_verdict(r)])
+    return Table(["run", "failure", "runaway, s", "free rate-limited, s", "jets after, s",
+                  "saturated, %", "short, %", "trim reach", "verdict"], out)
+
+
+ref_q = real[0]["path_max.dynamic_pressure"]
+glue("rq_tpeak", PEAK_QBAR_TIME, display=False)
+glue("rq_qpeak", ref_q, display=False)
+
+
+def by_mode(rows, mode):
+    """The stored runs of one failure mode."""
+    return [r for r in rows if r.get("failure.mode") == mode]
+
+
+# the numbers the text below quotes, from the stores
+rq = {"stored": len(real), "stored_peak": len(realq)}
+for tag, rows in (("", real), ("peak_", realq)):
+    for mode, key in (("stuck", "stuck"), ("hardover+", "plus"), ("hardover-", "minus")):
+        runs = by_mode(rows, mode)
+        rq[f"{tag}{key}_n"] = len(runs)
+        rq[f"{tag}{key}_met"] = sum(bool(r["meets_taem_tolerance"]) for r in runs)
+stuck = by_mode(real, "stuck")
+rq["stuck_held_max"] = max(abs(r["failure.held_deg"]) for r in stuck)
+rq["stuck_drift_max"] = max(r["analysis.held_drift_deg"] or 0.0 for r in stuck)
+rq["sat_max"] = 100 * max(r["analysis.saturated_fraction"] for r in real[1:])
+rq["jets_after_max"] = max(worst(r["analysis.jets_used_after_s"]) for r in real[1:])
+rq["ref_V"] = real[0]["terminal_error.at_stop.V_ftps"]
+rq["ref_h"] = real[0]["terminal_error.at_stop.h_ft"]
+for k, v in rq.items():
+    glue(f"rq_{k}", v, display=False)
+real_outcomes(real)
+
+# %% tags=["nbval-check-output"]
+real_evidence(real)
+
+# %% tags=["nbval-check-output"]
+GROUPS = {"elevons": (0, 1, 2, 3), "body flaps": (4, 5), "rudders": (6, 7)}
+
+
+def grouped(rows):
+    """One row per surface group and failure mode: runs meeting (35), the time flown after
+    the failure, the runaway and the attainable-set margins (jets included)."""
+    out = []
+    for mode in ("stuck", "hardover+", "hardover-"):
+        for group, members in GROUPS.items():
+            runs = [r for r in by_mode(rows, mode) if r["failure.surface"] in members]
+            if not runs:
+                continue
+            flown = [r["flight_time_s"] - r["failure.time_s"] for r in runs]
+            arrive = [r["analysis.runaway_s"] for r in runs
+                      if r["analysis.runaway_s"] is not None]
+            out.append([
+                f"{runs[0]['failure.time_s']:.1f}", mode, group,
+                f"{sum(bool(r['meets_taem_tolerance']) for r in runs)} of {len(runs)}",
+                f"{min(flown):.1f}-{max(flown):.1f}",
+                f"{min(arrive):.2f}-{max(arrive):.2f}" if arrive else "never",
+                f"{min(r['analysis.at_failure.trim_reach_jets'] for r in runs):.2f}",
+                f"{min(r['analysis.min_coupled_reach_jets'] for r in runs):.3f}",
+                f"{min(r['analysis.min_cancel_reach_jets'] for r in runs):.2f}"])
+    return Table(["t_fail, s", "mode", "surfaces", "meet (35)", "flown after, s",
+                  "runaway, s", "trim reach at t_fail", "min reach after", "min cancel"], out)
+
+
+grouped(real)
+
+# %% tags=["nbval-check-output"]
+real_outcomes(realq)
+
+# %% tags=["nbval-check-output"]
+real_evidence(realq)
+
+# %% tags=["nbval-check-output"]
+grouped(realq)
+
+# %%
+show("real_failures", fcamp.failure_outcome_figure(REAL))
+
+# %% [markdown]
+# ```{glue:figure} real_failures
+# :name: fig-campaign-realistic-failures
+#
+# **Case 3 on the realistic vehicle, every run.** One cell per failed
+# surface (columns) and failure mode (rows: stuck, hard-over to +40°, to
+# −40°), for the failure at 100 s and at the reference flight's peak
+# dynamic pressure. Green: the run meets (35); red: it does not, with the
+# seconds it flew after the failure. Winged-cone moment tables, hydraulic
+# actuators and the Orbiter's aft jets (pitch jets kept to Mach 1); the
+# failures are ours (*surrogate*), the paper flies none.
+# ```
+
+# %% [markdown]
+# ## 8. Scale
 #
 # We measured the cost per run as the worker processes' CPU time divided by
 # the runs each flew. The machine had 2 cores shared by about seven

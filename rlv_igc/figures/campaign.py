@@ -196,7 +196,7 @@ def failure_outcome_figure(stores):
     Returns
     -------
     dict
-        ``surfaces``, ``rows`` (one label per mode and store), ``met`` (bool,
+        ``surfaces``, ``rows`` (one label per mode a store flies), ``met`` (bool,
         shape (rows, 8)), ``flown_s`` (the flight time after the failure, s,
         NaN where no such run is stored) and ``figure``: one cell per run,
         green where (35) is met, red where not, with the seconds flown after
@@ -209,11 +209,13 @@ def failure_outcome_figure(stores):
     for name, rows in stores.items():
         for mode, lab in _MODES:
             m, f = np.zeros(len(SURFACES), dtype=bool), np.full(len(SURFACES), np.nan)
-            for r in rows:
-                if r.get("failure.mode") == mode:
-                    j = int(r["failure.surface"])
-                    m[j] = bool(r["meets_taem_tolerance"])
-                    f[j] = float(r["flight_time_s"]) - float(r["failure.time_s"])
+            runs = [r for r in rows if r.get("failure.mode") == mode]
+            if not runs:                # a mode the store does not fly: no row
+                continue
+            for r in runs:
+                j = int(r["failure.surface"])
+                m[j] = bool(r["meets_taem_tolerance"])
+                f[j] = float(r["flight_time_s"]) - float(r["failure.time_s"])
             labels.append(f"{name}: {lab}")
             met.append(m)
             flown.append(f)
