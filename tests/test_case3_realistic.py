@@ -22,10 +22,11 @@ from rlv_igc.simulation.closed_loop import fly
 from rlv_igc.vehicle import realistic_vehicle
 from rlv_igc.vehicle.moments import SURFACES
 
-#: The committed stores: their failure time (s), table and runs. At peak q-bar only the
-#: hard-over table was flown (the CPU time of the session: a stuck surface flies all 725 s).
+#: The committed stores: their failure time (s), table and runs. At peak q-bar the hard-over
+#: and the stuck tables are two stores (flown one after the other, each with its reference).
 STORES = {"case3-realistic": (FAILURE_TIME, "all", 25),
-          "case3-realistic-peakq": (PEAK_QBAR_TIME, "hardover", 17)}
+          "case3-realistic-peakq": (PEAK_QBAR_TIME, "hardover", 17),
+          "case3-realistic-peakq-stuck": (PEAK_QBAR_TIME, "stuck", 9)}
 
 #: The Sect. 4 options the realistic vehicle's Case 1 is flown with (NAMED_FLIGHTS["case1/+0.3"]).
 SECT4 = dict(path_protection=False, density_uncertainty=0.0)
@@ -199,13 +200,16 @@ def test_stored_rows_obey_the_actuators(name):
         assert r["meets_taem_tolerance"] == (failure_verdict(r) == "met")
 
 
-def test_peak_qbar_time_is_the_reference_rows_and_both_references_agree():
-    a, _, _ = _store("case3-realistic")
-    b, _, _ = _store("case3-realistic-peakq")
-    assert a[0]["meets_taem_tolerance"] and b[0]["meets_taem_tolerance"]
-    for key in ("path_max.dynamic_pressure", "terminal_error.at_stop.h_ft", "flight_time_s"):
-        assert a[0][key] == pytest.approx(b[0][key], rel=1e-9), key
-    assert FAILURE_TIME < PEAK_QBAR_TIME < a[0]["flight_time_s"]
+def test_the_references_of_the_stores_are_one_flight():
+    """Run 0 (no failure) of every store is the same flight: the failure time does not enter it."""
+    a = _store("case3-realistic")[0][0]
+    assert a["meets_taem_tolerance"] and FAILURE_TIME < PEAK_QBAR_TIME < a["flight_time_s"]
+    for name in sorted(STORES):
+        b = _store(name)[0][0]
+        assert b["index"] == 0 and b["meets_taem_tolerance"]
+        for key in ("path_max.dynamic_pressure", "terminal_error.at_stop.h_ft",
+                    "terminal_error.at_stop.V_ftps", "flight_time_s", "feedback_count"):
+            assert b[key] == a[key], (name, key)       # same commit, same machine: bit for bit
 
 
 @pytest.mark.slow

@@ -122,7 +122,8 @@ Table(["store", "campaign", "runs planned", "runs stored", "seed", "guidance",
         s.get("guidance", "-"),
         ", ".join([f"{k} {s[k]}" for k in ("path_margin", "failures", "failure_time")
                    if k in s]
-                  + ([f"effectors {s['effectors']['set']}"] if "effectors" in s else []))
+                  + ([f"effectors {s['effectors']['set']}"] if "effectors" in s
+                     else []))
         or "-",
         (prov or {}).get("git_commit", "?")[:10]]
        for name, label, (rows, s, prov) in (
@@ -883,24 +884,29 @@ def real_outcomes(rows):
         tf = r.get("failure.time_s")
         out.append([r["index"], run_label(r), "-" if tf is None else f"{tf:.1f}",
                     r["meets_taem_tolerance"], r["stop_reason"],
-                    f"{r['flight_time_s'] - (tf or 0.0):.1f}",
-                    *(f"{r[f'terminal_error.at_stop.{k}']:.3g}" for k, _ in st.TERMINAL_KEYS)])
-    return Table(["run", "failure", "t_fail, s", "(35)", "stop reason", "flown after, s",
-                  *ERRORS], out)
+                    "-" if tf is None else f"{r['flight_time_s'] - tf:.1f}",
+                    *(f"{r[f'terminal_error.at_stop.{k}']:.3g}"
+                      for k, _ in st.TERMINAL_KEYS)])
+    return Table(["run", "failure", "t_fail, s", "(35)", "stop reason",
+                  "flown after, s", *ERRORS], out)
 
 
 def worst(values, skip=None):
-    """The largest of a stored per-surface or per-axis list (``skip``: an index left out)."""
+    """The largest of a stored per-surface or per-axis list (``skip``: an index
+    left out)."""
     if values is None:
         return float("nan")
-    return max((float(v) for i, v in enumerate(values) if i != skip), default=float("nan"))
+    kept = [float(v) for i, v in enumerate(values) if i != skip]
+    return max(kept, default=float("nan"))
 
 
 def real_evidence(rows):
     """One row per failed run: the evidence of failure_analysis and the verdict."""
     out = []
-    for r in rows[1:]:
-        j = r["failure.surface"]
+    for r in rows:
+        j = r.get("failure.surface")
+        if j is None:                   # the reference
+            continue
         run = r.get("analysis.runaway_s")
         reach = r.get("analysis.at_failure.trim_reach_jets")
         out.append([r["index"], run_label(r), "never" if run is None else f"{run:.2f}",
@@ -912,8 +918,9 @@ def real_evidence(rows):
                        if r["analysis.shortfall_axis"] else ""),
                     "-" if reach is None else f"{reach:.2f}",
                     failure_verdict(r)])
-    return Table(["run", "failure", "runaway, s", "free rate-limited, s", "jets after, s",
-                  "saturated, %", "short, %", "trim reach", "verdict"], out)
+    return Table(["run", "failure", "runaway, s", "free rate-limited, s",
+                  "jets after, s", "saturated, %", "short, %", "trim reach", "verdict"],
+                 out)
 
 
 ref_q = real[0]["path_max.dynamic_pressure"]
@@ -929,7 +936,8 @@ def by_mode(rows, mode):
 # the numbers the text below quotes, from the stores
 rq = {"stored": len(real), "stored_peak": len(realq)}
 for tag, rows in (("", real), ("peak_", realq)):
-    for mode, key in (("stuck", "stuck"), ("hardover+", "plus"), ("hardover-", "minus")):
+    for mode, key in (("stuck", "stuck"), ("hardover+", "plus"),
+                      ("hardover-", "minus")):
         runs = by_mode(rows, mode)
         rq[f"{tag}{key}_n"] = len(runs)
         rq[f"{tag}{key}_met"] = sum(bool(r["meets_taem_tolerance"]) for r in runs)
@@ -940,6 +948,42 @@ rq["sat_max"] = 100 * max(r["analysis.saturated_fraction"] for r in real[1:])
 rq["jets_after_max"] = max(worst(r["analysis.jets_used_after_s"]) for r in real[1:])
 rq["ref_V"] = real[0]["terminal_error.at_stop.V_ftps"]
 rq["ref_h"] = real[0]["terminal_error.at_stop.h_ft"]
+rq["stuck_sat_max"] = 100 * max(r["analysis.saturated_fraction"] for r in stuck)
+# the elevons' and flaps' trim angles (surfaces 0-5)
+trim = [abs(r["failure.held_deg"]) for r in stuck if r["failure.surface"] < 6]
+rq["gap_minus"], rq["gap_plus"] = 40.0 - max(trim), 40.0 + min(trim)
+
+
+def group_runs(rows, mode, group):
+    """The stored runs of one failure mode on one surface group."""
+    return [r for r in by_mode(rows, mode) if r["failure.surface"] in GROUPS[group]]
+
+
+GROUPS = {"elevons": (0, 1, 2, 3), "body flaps": (4, 5), "rudders": (6, 7)}
+for group, key in (("elevons", "elev"), ("body flaps", "flap"), ("rudders", "rud")):
+    held = [abs(r["failure.held_deg"]) for r in group_runs(real, "stuck", group)]
+    rq[f"{key}_stuck_lo"], rq[f"{key}_stuck_hi"] = min(held), max(held)
+    for mode, sign in (("hardover+", "plus"), ("hardover-", "minus")):
+        runs = group_runs(real, mode, group)
+
+        def col(name):
+            """A stored column over these runs (None as 0)."""
+            return [r[name] or 0.0 for r in runs]
+
+        k = f"{key}_{sign}"
+        rq[f"{k}_met"] = sum(bool(r["meets_taem_tolerance"]) for r in runs)
+        rq[f"{k}_flown"] = max(r["flight_time_s"] - r["failure.time_s"] for r in runs)
+        rq[f"{k}_runaway"] = max(col("analysis.runaway_s"))
+        rq[f"{k}_trim"] = min(col("analysis.at_failure.trim_reach_jets"))
+        rq[f"{k}_reach"] = max(col("analysis.min_coupled_reach_jets"))
+        rq[f"{k}_short"] = 100 * min(col("analysis.shortfall_fraction"))
+        rq[f"{k}_sat"] = 100 * max(col("analysis.saturated_fraction"))
+        rq[f"{k}_n"] = max(col("path_max.load_factor"))
+        rq[f"{k}_ratio"] = max(max(col(f"analysis.max_authority_ratio.{a}"))
+                               for a in ("roll", "pitch", "yaw"))
+        rq[f"{k}_limited"] = min(worst(r["analysis.time_rate_limited_after_s"],
+                                       r["failure.surface"]) for r in runs)
+rq["n_limit"] = real[0]["path_limits.load_factor"]
 for k, v in rq.items():
     glue(f"rq_{k}", v, display=False)
 real_outcomes(real)
@@ -948,12 +992,10 @@ real_outcomes(real)
 real_evidence(real)
 
 # %% tags=["nbval-check-output"]
-GROUPS = {"elevons": (0, 1, 2, 3), "body flaps": (4, 5), "rudders": (6, 7)}
-
-
 def grouped(rows):
-    """One row per surface group and failure mode: runs meeting (35), the time flown after
-    the failure, the runaway and the attainable-set margins (jets included)."""
+    """One row per surface group and failure mode: runs meeting (35), the time
+    flown after the failure, the runaway and the attainable-set margins (jets
+    included)."""
     out = []
     for mode in ("stuck", "hardover+", "hardover-"):
         for group, members in GROUPS.items():
@@ -972,12 +1014,33 @@ def grouped(rows):
                 f"{min(r['analysis.min_coupled_reach_jets'] for r in runs):.3f}",
                 f"{min(r['analysis.min_cancel_reach_jets'] for r in runs):.2f}"])
     return Table(["t_fail, s", "mode", "surfaces", "meet (35)", "flown after, s",
-                  "runaway, s", "trim reach at t_fail", "min reach after", "min cancel"], out)
+                  "runaway, s", "trim reach at t_fail", "min reach after",
+                  "min cancel"], out)
 
 
 grouped(real)
 
+# %% [markdown]
+# The same tables for the failure at peak dynamic pressure
+# ({glue:text}`rq_tpeak:.1f` s). This store flies the hard-over table only
+# (run 0 the reference, runs 1–8 to +40°, runs 9–16 to −40°); the stuck
+# runs at peak dynamic pressure follow below it.
+
 # %% tags=["nbval-check-output"]
+pk = {}
+for group, key in (("elevons", "elev"), ("body flaps", "flap"), ("rudders", "rud")):
+    for mode, sign in (("hardover+", "plus"), ("hardover-", "minus")):
+        runs = group_runs(realq, mode, group)
+        pk[f"{key}_{sign}_met"] = sum(bool(r["meets_taem_tolerance"]) for r in runs)
+        pk[f"{key}_{sign}_runs"] = len(runs)
+        pk[f"{key}_{sign}_flown_lo"] = min(r["flight_time_s"] - r["failure.time_s"]
+                                           for r in runs)
+        pk[f"{key}_{sign}_flown_hi"] = max(r["flight_time_s"] - r["failure.time_s"]
+                                           for r in runs)
+        pk[f"{key}_{sign}_reach"] = max(r["analysis.min_coupled_reach_jets"] or 0.0
+                                        for r in runs)
+for k, v in pk.items():
+    glue(f"pk_{k}", v, display=False)
 real_outcomes(realq)
 
 # %% tags=["nbval-check-output"]
@@ -1002,6 +1065,67 @@ show("real_failures", fcamp.failure_outcome_figure(REAL))
 # failures are ours (*surrogate*), the paper flies none.
 # ```
 
+# %% [markdown]
+# **Result at 100 s.** {numref}`fig-campaign-realistic-failures` and the
+# tables above give every run. The reference meets (35)
+# ({glue:text}`rq_ref_h:.1f` ft and {glue:text}`rq_ref_V:.2f` ft/s at the
+# stop). On this vehicle the failures are a real test: the elevons and
+# body flaps carry the pitch trim and sit at
+# {glue:text}`rq_elev_stuck_lo:.1f`–{glue:text}`rq_elev_stuck_hi:.1f`°
+# (elevons) and {glue:text}`rq_flap_stuck_hi:.1f`° (flaps) at the failure,
+# against {glue:text}`c3_held_max:.2f`° at most on the surrogate vehicle
+# (Section 5).
+#
+# * **Stuck: {glue:text}`rq_stuck_met` of {glue:text}`rq_stuck_n` meet
+#   (35).** The fail-hold servo settles within
+#   {glue:text}`rq_stuck_drift_max:.3f`° of the held angle. With an
+#   elevon stuck at trim, free surfaces sit at a position limit in up to
+#   {glue:text}`rq_stuck_sat_max:.0f` % of the samples after the failure,
+#   and the pitch and yaw jets (kept on to Mach 1) fire for up to
+#   {glue:text}`rq_jets_after_max:.0f` s of it. The allocator still
+#   delivers the demand, and the terminal errors stay those of the
+#   reference.
+# * **Hard-over to −40°: {glue:text}`rq_minus_met` of
+#   {glue:text}`rq_minus_n` meet (35).** −40° lies in the trim direction,
+#   about 21° past the elevons' and flaps' trim. The surface runs there in
+#   {glue:text}`rq_elev_minus_runaway:.1f` s (elevons at 20 deg/s),
+#   {glue:text}`rq_flap_minus_runaway:.1f` s (flaps at 5 deg/s) and
+#   {glue:text}`rq_rud_minus_runaway:.1f` s (rudders). The demand stays
+#   inside the attainable set of the other seven and the jets: at least
+#   {glue:text}`rq_elev_minus_trim:.2f` times at the failure instant.
+# * **Hard-over to +40°: {glue:text}`rq_plus_met` of
+#   {glue:text}`rq_plus_n` meet (35); the rudders survive, the elevons and
+#   flaps do not.** +40° lies at least {glue:text}`rq_gap_plus:.0f`°
+#   against the trim.
+#   - *Elevons: lost within {glue:text}`rq_elev_plus_flown:.1f` s.* At the
+#     failure instant the demand is still attainable (reach at least
+#     {glue:text}`rq_elev_plus_trim:.2f` with the jets), so the attainable
+#     set alone does not predict the loss. The surface then runs away for
+#     {glue:text}`rq_elev_plus_runaway:.1f` s. The allocator already counts
+#     it at +40° while it is still moving, and every free surface spends at
+#     least {glue:text}`rq_elev_plus_limited:.1f` s at its rate limit (all
+#     the rest of the flight). The demanded moment then leaves the
+#     attainable set (reach at most {glue:text}`rq_elev_plus_reach:.2f`,
+#     jets included), and the per-axis demand reaches
+#     {glue:text}`rq_elev_plus_ratio:.1f` times the yaw capacity. Yaw goes
+#     undelivered in at least {glue:text}`rq_elev_plus_short:.0f` % of the
+#     samples. The vehicle departs, and the load factor passes 1.02 times
+#     its limit ({glue:text}`rq_elev_plus_n:.3f` g): a path violation.
+#   - *Body flaps: they fly on for {glue:text}`rq_flap_plus_flown:.0f` s.*
+#     The flap takes {glue:text}`rq_flap_plus_runaway:.1f` s to reach +40°.
+#     The other surfaces hold the attitude, but they sit at a position
+#     limit in {glue:text}`rq_flap_plus_sat:.0f` % of the samples, and later
+#     in the flight the pitch demand leaves the attainable set (reach down
+#     to {glue:text}`rq_flap_plus_reach:.3f`). The attitude profile the
+#     guidance needs can no longer be flown. The re-solves end infeasible
+#     (`solver_failures`) before $h_f$. This is reported as a miss, never
+#     as a success.
+#
+# The fix is not in the allocator: with the failed surface at +40° the
+# other seven and the jets cannot produce the moment. A real vehicle would
+# need a hard-over that does not run away (an actuator that fails to its
+# centre or holds, as the stuck runs show survivable), more pitch-axis jet
+# authority, or a guidance that re-plans for the trim it has left.
 # %% [markdown]
 # ## 8. Scale
 #
