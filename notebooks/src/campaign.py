@@ -38,9 +38,12 @@
 # python -m rlv_igc campaign --case 3 --failures all --runs 25 --dispersion none \
 #     --effectors realistic --path-protection off --density-uncertainty 0 \
 #     --out DIR/case3-realistic --workers 2
-# python -m rlv_igc campaign --case 3 --failures all --runs 25 --dispersion none \
+# python -m rlv_igc campaign --case 3 --failures hardover --runs 17 --dispersion none \
 #     --effectors realistic --path-protection off --density-uncertainty 0 \
 #     --failure-time 174.5 --out DIR/case3-realistic-peakq --workers 2
+# python -m rlv_igc campaign --case 3 --failures stuck --runs 9 --dispersion none \
+#     --effectors realistic --path-protection off --density-uncertainty 0 \
+#     --failure-time 174.5 --out DIR/case3-realistic-peakq-stuck --workers 2
 # ```
 #
 # Rerunning a command on the same folder resumes it: only the missing
@@ -76,6 +79,8 @@ case3, c3_set, c3_prov = st.load(st.committed_store("case3"))
 hardover, ho_set, ho_prov = st.load(st.committed_store("case3-hardover"))
 real, real_set, real_prov = st.load(st.committed_store("case3-realistic"))
 realq, realq_set, realq_prov = st.load(st.committed_store("case3-realistic-peakq"))
+realqs, realqs_set, realqs_prov = st.load(
+    st.committed_store("case3-realistic-peakq-stuck"))
 paper_mc, pmc_set, pmc_prov = st.load(st.committed_store("case1-paper"))
 margin, mg_set, mg_prov = st.load(st.committed_store("case1-margin6"))
 
@@ -135,7 +140,9 @@ Table(["store", "campaign", "runs planned", "runs stored", "seed", "guidance",
            ("case3-hardover", "Case 3 hard-over", (hardover, ho_set, ho_prov)),
            ("case3-realistic", "Case 3, realistic", (real, real_set, real_prov)),
            ("case3-realistic-peakq", "Case 3, realistic, peak q-bar",
-            (realq, realq_set, realq_prov)))])
+            (realq, realq_set, realq_prov)),
+           ("case3-realistic-peakq-stuck", "Case 3, realistic, peak q-bar, stuck",
+            (realqs, realqs_set, realqs_prov)))])
 
 # %% [markdown]
 # ## 1. How often (35) is met
@@ -842,12 +849,13 @@ show("hardover", fcamp.hardover_figure(hardover))
 # kept on to Mach 1 (`"pitch_kept"`, the schedule with which Cases 1 and 2
 # meet (35) on this vehicle). The flight is Sect. 4's Case 1 with the
 # options of its named flight (+30 % inertia error, no path protection,
-# no density allowance). Each store flies the `"all"` table: run 0 is the
-# reference, runs 1–8 stick a surface, runs 9–16 drive it hard-over to
-# +40°, runs 17–24 to −40°. One store fails the surface at 100 s, the
-# other at {glue:text}`rq_tpeak:.1f` s, where the reference flight's
-# dynamic pressure peaks ({glue:text}`rq_qpeak:.0f` psf;
-# `rlv_igc.campaign.PEAK_QBAR_TIME`).
+# no density allowance). The store `case3-realistic` fails the surface at
+# 100 s and flies the `"all"` table: run 0 is the reference, runs 1–8
+# stick a surface, runs 9–16 drive it hard-over to +40°, runs 17–24 to
+# −40°. Two more stores fail it at {glue:text}`rq_tpeak:.1f` s, where the
+# reference flight's dynamic pressure peaks ({glue:text}`rq_qpeak:.0f`
+# psf; `rlv_igc.campaign.PEAK_QBAR_TIME`): `case3-realistic-peakq` the
+# hard-overs, `case3-realistic-peakq-stuck` the stuck surfaces.
 #
 # **The failure through an actuator.** The failed actuator is commanded to
 # the held angle from the failure on. A hard-over therefore runs away to
@@ -867,7 +875,8 @@ show("hardover", fcamp.hardover_figure(hardover))
 # each miss (`rlv_igc.campaign.failure_verdict`).
 
 # %% tags=["nbval-check-output"]
-REAL = {"100 s": real, "peak q-bar": realq}
+REAL = {"100 s": real, "peak q-bar": realq + [r for r in realqs
+                                              if r.get("failure.surface") is not None]}
 
 
 def run_label(r):
@@ -949,6 +958,8 @@ rq["jets_after_max"] = max(worst(r["analysis.jets_used_after_s"]) for r in real[
 rq["ref_V"] = real[0]["terminal_error.at_stop.V_ftps"]
 rq["ref_h"] = real[0]["terminal_error.at_stop.h_ft"]
 rq["stuck_sat_max"] = 100 * max(r["analysis.saturated_fraction"] for r in stuck)
+rq["stuck_limited_min"] = min(worst(r["analysis.time_rate_limited_after_s"],
+                                    r["failure.surface"]) for r in stuck)
 # the elevons' and flaps' trim angles (surfaces 0-5)
 trim = [abs(r["failure.held_deg"]) for r in stuck if r["failure.surface"] < 6]
 rq["gap_minus"], rq["gap_plus"] = 40.0 - max(trim), 40.0 + min(trim)
@@ -1022,9 +1033,10 @@ grouped(real)
 
 # %% [markdown]
 # The same tables for the failure at peak dynamic pressure
-# ({glue:text}`rq_tpeak:.1f` s). This store flies the hard-over table only
-# (run 0 the reference, runs 1–8 to +40°, runs 9–16 to −40°); the stuck
-# runs at peak dynamic pressure follow below it.
+# ({glue:text}`rq_tpeak:.1f` s, `case3-realistic-peakq`). This store flies
+# the hard-over table (run 0 the reference, runs 1–8 to +40°, runs 9–16
+# to −40°); the stuck runs at peak dynamic pressure, a store of their own,
+# follow below it.
 
 # %% tags=["nbval-check-output"]
 pk = {}
@@ -1033,12 +1045,27 @@ for group, key in (("elevons", "elev"), ("body flaps", "flap"), ("rudders", "rud
         runs = group_runs(realq, mode, group)
         pk[f"{key}_{sign}_met"] = sum(bool(r["meets_taem_tolerance"]) for r in runs)
         pk[f"{key}_{sign}_runs"] = len(runs)
+        pk[f"{key}_{sign}_runaway"] = max(r["analysis.runaway_s"] or 0.0 for r in runs)
         pk[f"{key}_{sign}_flown_lo"] = min(r["flight_time_s"] - r["failure.time_s"]
                                            for r in runs)
         pk[f"{key}_{sign}_flown_hi"] = max(r["flight_time_s"] - r["failure.time_s"]
                                            for r in runs)
         pk[f"{key}_{sign}_reach"] = max(r["analysis.min_coupled_reach_jets"] or 0.0
                                         for r in runs)
+# the rudders' margins at the failure instant, at 100 s and at peak q-bar
+for tag, rows in (("", real), ("pk_", realq)):
+    rud = [r for mode in ("hardover+", "hardover-")
+           for r in group_runs(rows, mode, "rudders")]
+    pk[f"{tag}rud_cancel"] = min(r["analysis.at_failure.cancel_reach"] for r in rud)
+    pk[f"{tag}rud_cancel_jets"] = min(r["analysis.at_failure.cancel_reach_jets"]
+                                      for r in rud)
+    pk[f"{tag}rud_yaw"] = 100 * max(r["analysis.at_failure.held_moment_ratio.yaw"]
+                                    for r in rud)
+    pk[f"{tag}rud_short"] = 100 * min(r["analysis.shortfall_fraction"] for r in rud)
+pk["plus_met"] = sum(bool(r["meets_taem_tolerance"]) for r in realq
+                     if r.get("failure.surface") is not None)
+pk["hardovers"] = sum(r.get("failure.surface") is not None for r in realq)
+pk["plus_met_100"] = rq["plus_met"] + rq["minus_met"]
 for k, v in pk.items():
     glue(f"pk_{k}", v, display=False)
 real_outcomes(realq)
@@ -1048,6 +1075,23 @@ real_evidence(realq)
 
 # %% tags=["nbval-check-output"]
 grouped(realq)
+
+# %% [markdown]
+# The stuck table at peak dynamic pressure (`case3-realistic-peakq-stuck`:
+# run 0 the same reference, runs 1–8 one surface stuck at
+# {glue:text}`rq_tpeak:.1f` s):
+
+# %% tags=["nbval-check-output"]
+stuck_pk = by_mode(realqs, "stuck")
+glue("pks_met", sum(bool(r["meets_taem_tolerance"]) for r in stuck_pk), display=False)
+glue("pks_n", len(stuck_pk), display=False)
+glue("pks_held_max", max(abs(r["failure.held_deg"]) for r in stuck_pk), display=False)
+glue("pks_sat_max", 100 * max(r["analysis.saturated_fraction"] for r in stuck_pk),
+     display=False)
+real_outcomes(realqs)
+
+# %% tags=["nbval-check-output"]
+real_evidence(realqs)
 
 # %%
 show("real_failures", fcamp.failure_outcome_figure(REAL))
@@ -1084,7 +1128,10 @@ show("real_failures", fcamp.failure_outcome_figure(REAL))
 #   and the pitch and yaw jets (kept on to Mach 1) fire for up to
 #   {glue:text}`rq_jets_after_max:.0f` s of it. The allocator still
 #   delivers the demand, and the terminal errors stay those of the
-#   reference.
+#   reference. A free surface also spends at least
+#   {glue:text}`rq_stuck_limited_min:.0f` s at its rate limit in each of
+#   these runs: rate limiting alone does not decide a run, which is why the
+#   verdicts below list it beside the attainable-set and shortfall evidence.
 # * **Hard-over to −40°: {glue:text}`rq_minus_met` of
 #   {glue:text}`rq_minus_n` meet (35).** −40° lies in the trim direction,
 #   about 21° past the elevons' and flaps' trim. The surface runs there in
@@ -1120,6 +1167,37 @@ show("real_failures", fcamp.failure_outcome_figure(REAL))
 #     guidance needs can no longer be flown. The re-solves end infeasible
 #     (`solver_failures`) before $h_f$. This is reported as a miss, never
 #     as a success.
+#
+# **Result at peak dynamic pressure** ({glue:text}`rq_tpeak:.1f` s):
+# {glue:text}`pk_plus_met` of {glue:text}`pk_hardovers` hard-overs meet
+# (35), against {glue:text}`pk_plus_met_100` of {glue:text}`pk_hardovers`
+# at 100 s. The elevons and flaps behave as at 100 s: +40° is lost
+# ({glue:text}`pk_elev_plus_met` of {glue:text}`pk_elev_plus_runs`
+# elevons, {glue:text}`pk_flap_plus_met` of {glue:text}`pk_flap_plus_runs`
+# flaps), −40° is not ({glue:text}`pk_elev_minus_met` of
+# {glue:text}`pk_elev_minus_runs` and {glue:text}`pk_flap_minus_met` of
+# {glue:text}`pk_flap_minus_runs`). Two elevon hard-overs fly on for
+# {glue:text}`pk_elev_plus_flown_hi:.0f` s before the path violation,
+# the other two are lost within {glue:text}`pk_elev_plus_flown_lo:.0f` s.
+# The **rudders**, which survived both hard-overs at 100 s, are now lost
+# both ways ({glue:text}`pk_rud_plus_met` and
+# {glue:text}`pk_rud_minus_met` of {glue:text}`pk_rud_plus_runs` each,
+# within {glue:text}`pk_rud_plus_flown_hi:.0f` s). The margin explains
+# it. A rudder at ±40° holds {glue:text}`pk_rud_yaw:.0f` % of the other
+# seven surfaces' summed yaw capacity at 100 s and
+# {glue:text}`pk_pk_rud_yaw:.0f` % at peak dynamic pressure. The other
+# seven alone can push back exactly {glue:text}`pk_rud_cancel:.2f` times
+# the held moment (the other rudder at its opposite limit) and no more.
+# With the jets, the margin shrinks from {glue:text}`pk_rud_cancel_jets:.2f`
+# at 100 s to {glue:text}`pk_pk_rud_cancel_jets:.2f` at peak dynamic
+# pressure: the jets' torque is fixed, while the surfaces' moments grow
+# with $\bar q$. During the {glue:text}`pk_rud_plus_runaway:.1f` s
+# runaway the yaw demand then goes
+# undelivered in at least {glue:text}`pk_pk_rud_short:.0f` % of the
+# samples, and the vehicle departs. **Stuck at peak dynamic pressure:**
+# {glue:text}`pks_met` of {glue:text}`pks_n` meet (35), with the surfaces
+# held at up to {glue:text}`pks_held_max:.1f`° and free surfaces at a
+# position limit in up to {glue:text}`pks_sat_max:.0f` % of the samples.
 #
 # The fix is not in the allocator: with the failed surface at +40° the
 # other seven and the jets cannot produce the moment. A real vehicle would

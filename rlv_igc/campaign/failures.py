@@ -19,8 +19,8 @@ paper's +30 % inertia error, its disturbance) flown on-line. Two tables
 
 * ``"all"`` (25 runs, beyond the first two): ``i = 0`` the reference; ``i =
   1..8`` stuck, ``i = 9..16`` hard-over +40 deg, ``i = 17..24`` hard-over
-  -40 deg: both tables with one reference flight (what the realistic
-  vehicle's stores fly, :data:`EFFECTOR_SETS`).
+  -40 deg: both tables with one reference flight (the realistic vehicle's
+  store ``case3-realistic`` at 100 s, :data:`EFFECTOR_SETS`).
 
 On the realistic vehicle (:func:`rlv_igc.vehicle.realistic_vehicle`,
 issue 19: actuators, winged-cone moment tables, jets) the failed surface's
@@ -76,8 +76,10 @@ FAILURE_TIME = 100.0
 #: failure case): the time of the peak dynamic pressure, 392.06 psf, of the reference flight
 #: ``case3/none`` on :func:`rlv_igc.vehicle.realistic_vehicle` with Sect. 4's options (no
 #: path protection, no density allowance; run 0 of the ``case3-realistic`` store), on its
-#: 0.1 s records (tests/test_case3_realistic.py flies it again). With the campaign defaults
-#: (limiter on, 10 % density allowance) the same flight peaks at 352.86 psf at 153.4 s.
+#: 0.1 s records (tests/test_case3_realistic.py flies it again; the stores
+#: ``case3-realistic-peakq`` and ``case3-realistic-peakq-stuck`` fail there). With the
+#: campaign defaults (limiter on, 10 % density allowance) the same flight peaks at
+#: 352.86 psf at 153.4 s.
 PEAK_QBAR_TIME = 174.5
 
 #: The Case-3 tables: their failure modes (:data:`rlv_igc.simulation.FAILURE_MODES`), each flown on every surface.
