@@ -222,3 +222,15 @@ def test_peak_qbar_time_from_the_reference_flight(vehicle):
     assert float(q.max()) == pytest.approx(rows[0]["path_max.dynamic_pressure"], abs=0.05)
     a = failure_analysis(h)
     assert a["held_drift_deg"] is None and "min_coupled_reach_jets" in a
+
+
+@pytest.mark.slow
+def test_a_committed_realistic_row_replays_from_its_settings():
+    """Run 9 of case3-realistic (REI to +40 deg at 100 s, lost within 5 s) flown again."""
+    from rlv_igc.campaign import run_one
+    from tests.tolerances import assert_row_replays
+
+    rows, settings, _ = _store("case3-realistic")
+    stored = rows[9]
+    assert stored["case"] == "case3/REI/hardover+"
+    assert_row_replays(stored, run_one(CampaignSpec.from_settings(settings), 9))
