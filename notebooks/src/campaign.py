@@ -35,6 +35,15 @@
 #     --out DIR/case3 --workers 2
 # python -m rlv_igc campaign --case 3 --failures hardover --runs 17 --dispersion none \
 #     --out DIR/case3-hardover --workers 1
+# python -m rlv_igc campaign --case 3 --failures all --runs 25 --dispersion none \
+#     --effectors realistic --path-protection off --density-uncertainty 0 \
+#     --out DIR/case3-realistic --workers 2
+# python -m rlv_igc campaign --case 3 --failures hardover --runs 17 --dispersion none \
+#     --effectors realistic --path-protection off --density-uncertainty 0 \
+#     --failure-time 174.5 --out DIR/case3-realistic-peakq --workers 2
+# python -m rlv_igc campaign --case 3 --failures stuck --runs 9 --dispersion none \
+#     --effectors realistic --path-protection off --density-uncertainty 0 \
+#     --failure-time 174.5 --out DIR/case3-realistic-peakq-stuck --workers 2
 # ```
 #
 # Rerunning a command on the same folder resumes it: only the missing
@@ -58,6 +67,7 @@ import numpy as np
 from IPython.display import Markdown, display
 from myst_nb import glue
 
+from rlv_igc.campaign import PEAK_QBAR_TIME, failure_verdict
 from rlv_igc.campaign import statistics as st
 from rlv_igc.figures import Table
 from rlv_igc.figures import campaign as fcamp
@@ -67,6 +77,10 @@ online, on_set, on_prov = st.load(st.committed_store("case1-online"))
 offline, off_set, off_prov = st.load(st.committed_store("case1-offline"))
 case3, c3_set, c3_prov = st.load(st.committed_store("case3"))
 hardover, ho_set, ho_prov = st.load(st.committed_store("case3-hardover"))
+real, real_set, real_prov = st.load(st.committed_store("case3-realistic"))
+realq, realq_set, realq_prov = st.load(st.committed_store("case3-realistic-peakq"))
+realqs, realqs_set, realqs_prov = st.load(
+    st.committed_store("case3-realistic-peakq-stuck"))
 paper_mc, pmc_set, pmc_prov = st.load(st.committed_store("case1-paper"))
 margin, mg_set, mg_prov = st.load(st.committed_store("case1-margin6"))
 
@@ -111,7 +125,11 @@ Table(["store", "campaign", "runs planned", "runs stored", "seed", "guidance",
        "other setting", "commit"],
       [[name, label, s.get("runs", "-"), len(rows), s.get("seed", "-"),
         s.get("guidance", "-"),
-        ", ".join(f"{k} {s[k]}" for k in ("path_margin", "failures") if k in s) or "-",
+        ", ".join([f"{k} {s[k]}" for k in ("path_margin", "failures", "failure_time")
+                   if k in s]
+                  + ([f"effectors {s['effectors']['set']}"] if "effectors" in s
+                     else []))
+        or "-",
         (prov or {}).get("git_commit", "?")[:10]]
        for name, label, (rows, s, prov) in (
            ("case1-online", "on-line", (online, on_set, on_prov)),
@@ -119,7 +137,12 @@ Table(["store", "campaign", "runs planned", "runs stored", "seed", "guidance",
            ("case1-paper", "paper dispersion", (paper_mc, pmc_set, pmc_prov)),
            ("case1-margin6", "planning margin", (margin, mg_set, mg_prov)),
            ("case3", "Case 3", (case3, c3_set, c3_prov)),
-           ("case3-hardover", "Case 3 hard-over", (hardover, ho_set, ho_prov)))])
+           ("case3-hardover", "Case 3 hard-over", (hardover, ho_set, ho_prov)),
+           ("case3-realistic", "Case 3, realistic", (real, real_set, real_prov)),
+           ("case3-realistic-peakq", "Case 3, realistic, peak q-bar",
+            (realq, realq_set, realq_prov)),
+           ("case3-realistic-peakq-stuck", "Case 3, realistic, peak q-bar, stuck",
+            (realqs, realqs_set, realqs_prov)))])
 
 # %% [markdown]
 # ## 1. How often (35) is met
@@ -809,10 +832,380 @@ show("hardover", fcamp.hardover_figure(hardover))
 # cancel margins would be the same, the demand would not), and a hard-over
 # combined with the dispersions of Section 1. The `"zero"`
 # failure mode (back to 0 rad and held) exists in `Case` but is not flown
-# in either table.
+# in either table. Section 7 flies the stuck and hard-over failures on a
+# vehicle with actuators and Mach- and $\alpha$-dependent moment tables.
 
 # %% [markdown]
-# ## 7. Scale
+# ## 7. Case 3 on the realistic vehicle: actuators, moment tables, jets
+#
+# Sections 5 and 6 fly the paper's vehicle with the *surrogate* constant
+# effectiveness matrix and ideal surfaces, where no surface leaves ±2° of
+# neutral (issue 19). Here the same failures are flown on
+# `rlv_igc.vehicle.realistic_vehicle()` (beyond the paper, chapter
+# *Winged-cone moments*): the winged cone's control-moment tables in Mach
+# and $\alpha$ (NASA TM-102610), second-order hydraulic actuators with
+# rate limits of 20 deg/s (elevons, rudders) and 5 deg/s (body flaps),
+# and the Shuttle Orbiter's aft reaction-control jets, with the pitch jets
+# kept on to Mach 1 (`"pitch_kept"`, the schedule with which Cases 1 and 2
+# meet (35) on this vehicle). The flight is Sect. 4's Case 1 with the
+# options of its named flight (+30 % inertia error, no path protection,
+# no density allowance). The store `case3-realistic` fails the surface at
+# 100 s and flies the `"all"` table: run 0 is the reference, runs 1–8
+# stick a surface, runs 9–16 drive it hard-over to +40°, runs 17–24 to
+# −40°. Two more stores fail it at {glue:text}`rq_tpeak:.1f` s, where the
+# reference flight's dynamic pressure peaks ({glue:text}`rq_qpeak:.0f`
+# psf; `rlv_igc.campaign.PEAK_QBAR_TIME`): `case3-realistic-peakq` the
+# hard-overs, `case3-realistic-peakq-stuck` the stuck surfaces.
+#
+# **The failure through an actuator.** The failed actuator is commanded to
+# the held angle from the failure on. A hard-over therefore runs away to
+# ±40° at the actuator's rate limit rather than within one sample, and a
+# stuck surface is a servo's fail-hold: commanded to hold the position it
+# had. The allocator of (34) is told the held angle at the failure
+# instant, also while the surface is still running there. The evidence
+# columns below come from `rlv_igc.campaign.failure_analysis`: the time the
+# failed surface took to arrive (**runaway**), the longest time a *free*
+# surface spent at its rate limit after the failure, the longest time a
+# jet axis fired after it, the fraction of samples with a free surface at a
+# position limit (**saturated**) or with the demanded moment undelivered by
+# more than 1 % (**short**, and its worst axis), and the attainable-set
+# margin of the demand at the failure instant with the jets included
+# (**trim reach**: below 1 the demanded moment is out of reach of the other
+# seven surfaces and the jets). The last column names the evidence for
+# each miss (`rlv_igc.campaign.failure_verdict`).
+
+# %% tags=["nbval-check-output"]
+REAL = {"100 s": real, "peak q-bar": realq + [r for r in realqs
+                                              if r.get("failure.surface") is not None]}
+
+
+def run_label(r):
+    """``surface mode`` of a Case-3 row (``reference`` for run 0)."""
+    if r.get("failure.surface") is None:
+        return "reference"
+    return f"{r['case'].split('/')[1]} {r['failure.mode']}"
+
+
+def real_outcomes(rows):
+    """One row per run: the failure, (35), the stop and the terminal errors."""
+    out = []
+    for r in rows:
+        tf = r.get("failure.time_s")
+        out.append([r["index"], run_label(r), "-" if tf is None else f"{tf:.1f}",
+                    r["meets_taem_tolerance"], r["stop_reason"],
+                    "-" if tf is None else f"{r['flight_time_s'] - tf:.1f}",
+                    *(f"{r[f'terminal_error.at_stop.{k}']:.3g}"
+                      for k, _ in st.TERMINAL_KEYS)])
+    return Table(["run", "failure", "t_fail, s", "(35)", "stop reason",
+                  "flown after, s", *ERRORS], out)
+
+
+def worst(values, skip=None):
+    """The largest of a stored per-surface or per-axis list (``skip``: an index
+    left out)."""
+    if values is None:
+        return float("nan")
+    kept = [float(v) for i, v in enumerate(values) if i != skip]
+    return max(kept, default=float("nan"))
+
+
+def real_evidence(rows):
+    """One row per failed run: the evidence of failure_analysis and the verdict."""
+    out = []
+    for r in rows:
+        j = r.get("failure.surface")
+        if j is None:                   # the reference
+            continue
+        run = r.get("analysis.runaway_s")
+        reach = r.get("analysis.at_failure.trim_reach_jets")
+        out.append([r["index"], run_label(r), "never" if run is None else f"{run:.2f}",
+                    f"{worst(r.get('analysis.time_rate_limited_after_s'), j):.1f}",
+                    f"{worst(r.get('analysis.jets_used_after_s')):.1f}",
+                    f"{100 * r['analysis.saturated_fraction']:.0f}",
+                    f"{100 * r['analysis.shortfall_fraction']:.0f}"
+                    + (f" ({r['analysis.shortfall_axis']})"
+                       if r["analysis.shortfall_axis"] else ""),
+                    "-" if reach is None else f"{reach:.2f}",
+                    failure_verdict(r)])
+    return Table(["run", "failure", "runaway, s", "free rate-limited, s",
+                  "jets after, s", "saturated, %", "short, %", "trim reach", "verdict"],
+                 out)
+
+
+ref_q = real[0]["path_max.dynamic_pressure"]
+glue("rq_tpeak", PEAK_QBAR_TIME, display=False)
+glue("rq_qpeak", ref_q, display=False)
+
+
+def by_mode(rows, mode):
+    """The stored runs of one failure mode."""
+    return [r for r in rows if r.get("failure.mode") == mode]
+
+
+# the numbers the text below quotes, from the stores
+rq = {"stored": len(real), "stored_peak": len(realq)}
+for tag, rows in (("", real), ("peak_", realq)):
+    for mode, key in (("stuck", "stuck"), ("hardover+", "plus"),
+                      ("hardover-", "minus")):
+        runs = by_mode(rows, mode)
+        rq[f"{tag}{key}_n"] = len(runs)
+        rq[f"{tag}{key}_met"] = sum(bool(r["meets_taem_tolerance"]) for r in runs)
+stuck = by_mode(real, "stuck")
+rq["stuck_held_max"] = max(abs(r["failure.held_deg"]) for r in stuck)
+rq["stuck_drift_max"] = max(r["analysis.held_drift_deg"] or 0.0 for r in stuck)
+rq["sat_max"] = 100 * max(r["analysis.saturated_fraction"] for r in real[1:])
+rq["jets_after_max"] = max(worst(r["analysis.jets_used_after_s"]) for r in real[1:])
+rq["ref_V"] = real[0]["terminal_error.at_stop.V_ftps"]
+rq["ref_h"] = real[0]["terminal_error.at_stop.h_ft"]
+rq["stuck_sat_max"] = 100 * max(r["analysis.saturated_fraction"] for r in stuck)
+rq["stuck_limited_min"] = min(worst(r["analysis.time_rate_limited_after_s"],
+                                    r["failure.surface"]) for r in stuck)
+# the elevons' and flaps' trim angles (surfaces 0-5)
+trim = [abs(r["failure.held_deg"]) for r in stuck if r["failure.surface"] < 6]
+rq["gap_minus"], rq["gap_plus"] = 40.0 - max(trim), 40.0 + min(trim)
+
+
+def group_runs(rows, mode, group):
+    """The stored runs of one failure mode on one surface group."""
+    return [r for r in by_mode(rows, mode) if r["failure.surface"] in GROUPS[group]]
+
+
+GROUPS = {"elevons": (0, 1, 2, 3), "body flaps": (4, 5), "rudders": (6, 7)}
+for group, key in (("elevons", "elev"), ("body flaps", "flap"), ("rudders", "rud")):
+    held = [abs(r["failure.held_deg"]) for r in group_runs(real, "stuck", group)]
+    rq[f"{key}_stuck_lo"], rq[f"{key}_stuck_hi"] = min(held), max(held)
+    for mode, sign in (("hardover+", "plus"), ("hardover-", "minus")):
+        runs = group_runs(real, mode, group)
+
+        def col(name):
+            """A stored column over these runs (None as 0)."""
+            return [r[name] or 0.0 for r in runs]
+
+        k = f"{key}_{sign}"
+        rq[f"{k}_met"] = sum(bool(r["meets_taem_tolerance"]) for r in runs)
+        rq[f"{k}_flown"] = max(r["flight_time_s"] - r["failure.time_s"] for r in runs)
+        rq[f"{k}_runaway"] = max(col("analysis.runaway_s"))
+        rq[f"{k}_trim"] = min(col("analysis.at_failure.trim_reach_jets"))
+        rq[f"{k}_reach"] = max(col("analysis.min_coupled_reach_jets"))
+        rq[f"{k}_short"] = 100 * min(col("analysis.shortfall_fraction"))
+        rq[f"{k}_sat"] = 100 * max(col("analysis.saturated_fraction"))
+        rq[f"{k}_n"] = max(col("path_max.load_factor"))
+        rq[f"{k}_ratio"] = max(max(col(f"analysis.max_authority_ratio.{a}"))
+                               for a in ("roll", "pitch", "yaw"))
+        rq[f"{k}_limited"] = min(worst(r["analysis.time_rate_limited_after_s"],
+                                       r["failure.surface"]) for r in runs)
+rq["n_limit"] = real[0]["path_limits.load_factor"]
+for k, v in rq.items():
+    glue(f"rq_{k}", v, display=False)
+real_outcomes(real)
+
+# %% tags=["nbval-check-output"]
+real_evidence(real)
+
+# %% tags=["nbval-check-output"]
+def grouped(rows):
+    """One row per surface group and failure mode: runs meeting (35), the time
+    flown after the failure, the runaway and the attainable-set margins (jets
+    included)."""
+    out = []
+    for mode in ("stuck", "hardover+", "hardover-"):
+        for group, members in GROUPS.items():
+            runs = [r for r in by_mode(rows, mode) if r["failure.surface"] in members]
+            if not runs:
+                continue
+            flown = [r["flight_time_s"] - r["failure.time_s"] for r in runs]
+            arrive = [r["analysis.runaway_s"] for r in runs
+                      if r["analysis.runaway_s"] is not None]
+            out.append([
+                f"{runs[0]['failure.time_s']:.1f}", mode, group,
+                f"{sum(bool(r['meets_taem_tolerance']) for r in runs)} of {len(runs)}",
+                f"{min(flown):.1f}-{max(flown):.1f}",
+                f"{min(arrive):.2f}-{max(arrive):.2f}" if arrive else "never",
+                f"{min(r['analysis.at_failure.trim_reach_jets'] for r in runs):.2f}",
+                f"{min(r['analysis.min_coupled_reach_jets'] for r in runs):.3f}",
+                f"{min(r['analysis.min_cancel_reach_jets'] for r in runs):.2f}"])
+    return Table(["t_fail, s", "mode", "surfaces", "meet (35)", "flown after, s",
+                  "runaway, s", "trim reach at t_fail", "min reach after",
+                  "min cancel"], out)
+
+
+grouped(real)
+
+# %% [markdown]
+# The same tables for the failure at peak dynamic pressure
+# ({glue:text}`rq_tpeak:.1f` s, `case3-realistic-peakq`). This store flies
+# the hard-over table (run 0 the reference, runs 1–8 to +40°, runs 9–16
+# to −40°); the stuck runs at peak dynamic pressure, a store of their own,
+# follow below it.
+
+# %% tags=["nbval-check-output"]
+pk = {}
+for group, key in (("elevons", "elev"), ("body flaps", "flap"), ("rudders", "rud")):
+    for mode, sign in (("hardover+", "plus"), ("hardover-", "minus")):
+        runs = group_runs(realq, mode, group)
+        pk[f"{key}_{sign}_met"] = sum(bool(r["meets_taem_tolerance"]) for r in runs)
+        pk[f"{key}_{sign}_runs"] = len(runs)
+        pk[f"{key}_{sign}_runaway"] = max(r["analysis.runaway_s"] or 0.0 for r in runs)
+        pk[f"{key}_{sign}_flown_lo"] = min(r["flight_time_s"] - r["failure.time_s"]
+                                           for r in runs)
+        pk[f"{key}_{sign}_flown_hi"] = max(r["flight_time_s"] - r["failure.time_s"]
+                                           for r in runs)
+        pk[f"{key}_{sign}_reach"] = max(r["analysis.min_coupled_reach_jets"] or 0.0
+                                        for r in runs)
+# the rudders' margins at the failure instant, at 100 s and at peak q-bar
+for tag, rows in (("", real), ("pk_", realq)):
+    rud = [r for mode in ("hardover+", "hardover-")
+           for r in group_runs(rows, mode, "rudders")]
+    pk[f"{tag}rud_cancel"] = min(r["analysis.at_failure.cancel_reach"] for r in rud)
+    pk[f"{tag}rud_cancel_jets"] = min(r["analysis.at_failure.cancel_reach_jets"]
+                                      for r in rud)
+    pk[f"{tag}rud_yaw"] = 100 * max(r["analysis.at_failure.held_moment_ratio.yaw"]
+                                    for r in rud)
+    pk[f"{tag}rud_short"] = 100 * min(r["analysis.shortfall_fraction"] for r in rud)
+pk["plus_met"] = sum(bool(r["meets_taem_tolerance"]) for r in realq
+                     if r.get("failure.surface") is not None)
+pk["hardovers"] = sum(r.get("failure.surface") is not None for r in realq)
+pk["plus_met_100"] = rq["plus_met"] + rq["minus_met"]
+for k, v in pk.items():
+    glue(f"pk_{k}", v, display=False)
+real_outcomes(realq)
+
+# %% tags=["nbval-check-output"]
+real_evidence(realq)
+
+# %% tags=["nbval-check-output"]
+grouped(realq)
+
+# %% [markdown]
+# The stuck table at peak dynamic pressure (`case3-realistic-peakq-stuck`:
+# run 0 the same reference, runs 1–8 one surface stuck at
+# {glue:text}`rq_tpeak:.1f` s):
+
+# %% tags=["nbval-check-output"]
+stuck_pk = by_mode(realqs, "stuck")
+glue("pks_met", sum(bool(r["meets_taem_tolerance"]) for r in stuck_pk), display=False)
+glue("pks_n", len(stuck_pk), display=False)
+glue("pks_held_max", max(abs(r["failure.held_deg"]) for r in stuck_pk), display=False)
+glue("pks_sat_max", 100 * max(r["analysis.saturated_fraction"] for r in stuck_pk),
+     display=False)
+real_outcomes(realqs)
+
+# %% tags=["nbval-check-output"]
+real_evidence(realqs)
+
+# %%
+show("real_failures", fcamp.failure_outcome_figure(REAL))
+
+# %% [markdown]
+# ```{glue:figure} real_failures
+# :name: fig-campaign-realistic-failures
+#
+# **Case 3 on the realistic vehicle, every run.** One cell per failed
+# surface (columns) and failure mode (rows: stuck, hard-over to +40°, to
+# −40°), for the failure at 100 s and at the reference flight's peak
+# dynamic pressure. Green: the run meets (35); red: it does not, with the
+# seconds it flew after the failure. Winged-cone moment tables, hydraulic
+# actuators and the Orbiter's aft jets (pitch jets kept to Mach 1); the
+# failures are ours (*surrogate*), the paper flies none.
+# ```
+
+# %% [markdown]
+# **Result at 100 s.** {numref}`fig-campaign-realistic-failures` and the
+# tables above give every run. The reference meets (35)
+# ({glue:text}`rq_ref_h:.1f` ft and {glue:text}`rq_ref_V:.2f` ft/s at the
+# stop). On this vehicle the failures are a real test: the elevons and
+# body flaps carry the pitch trim and sit at
+# {glue:text}`rq_elev_stuck_lo:.1f`–{glue:text}`rq_elev_stuck_hi:.1f`°
+# (elevons) and {glue:text}`rq_flap_stuck_hi:.1f`° (flaps) at the failure,
+# against {glue:text}`c3_held_max:.2f`° at most on the surrogate vehicle
+# (Section 5).
+#
+# * **Stuck: {glue:text}`rq_stuck_met` of {glue:text}`rq_stuck_n` meet
+#   (35).** The fail-hold servo settles within
+#   {glue:text}`rq_stuck_drift_max:.3f`° of the held angle. With an
+#   elevon stuck at trim, free surfaces sit at a position limit in up to
+#   {glue:text}`rq_stuck_sat_max:.0f` % of the samples after the failure,
+#   and the pitch and yaw jets (kept on to Mach 1) fire for up to
+#   {glue:text}`rq_jets_after_max:.0f` s of it. The allocator still
+#   delivers the demand, and the terminal errors stay those of the
+#   reference. A free surface also spends at least
+#   {glue:text}`rq_stuck_limited_min:.0f` s at its rate limit in each of
+#   these runs: rate limiting alone does not decide a run, which is why the
+#   verdicts below list it beside the attainable-set and shortfall evidence.
+# * **Hard-over to −40°: {glue:text}`rq_minus_met` of
+#   {glue:text}`rq_minus_n` meet (35).** −40° lies in the trim direction,
+#   about 21° past the elevons' and flaps' trim. The surface runs there in
+#   {glue:text}`rq_elev_minus_runaway:.1f` s (elevons at 20 deg/s),
+#   {glue:text}`rq_flap_minus_runaway:.1f` s (flaps at 5 deg/s) and
+#   {glue:text}`rq_rud_minus_runaway:.1f` s (rudders). The demand stays
+#   inside the attainable set of the other seven and the jets: at least
+#   {glue:text}`rq_elev_minus_trim:.2f` times at the failure instant.
+# * **Hard-over to +40°: {glue:text}`rq_plus_met` of
+#   {glue:text}`rq_plus_n` meet (35); the rudders survive, the elevons and
+#   flaps do not.** +40° lies at least {glue:text}`rq_gap_plus:.0f`°
+#   against the trim.
+#   - *Elevons: lost within {glue:text}`rq_elev_plus_flown:.1f` s.* At the
+#     failure instant the demand is still attainable (reach at least
+#     {glue:text}`rq_elev_plus_trim:.2f` with the jets), so the attainable
+#     set alone does not predict the loss. The surface then runs away for
+#     {glue:text}`rq_elev_plus_runaway:.1f` s. The allocator already counts
+#     it at +40° while it is still moving, and every free surface spends at
+#     least {glue:text}`rq_elev_plus_limited:.1f` s at its rate limit (all
+#     the rest of the flight). The demanded moment then leaves the
+#     attainable set (reach at most {glue:text}`rq_elev_plus_reach:.2f`,
+#     jets included), and the per-axis demand reaches
+#     {glue:text}`rq_elev_plus_ratio:.1f` times the yaw capacity. Yaw goes
+#     undelivered in at least {glue:text}`rq_elev_plus_short:.0f` % of the
+#     samples. The vehicle departs, and the load factor passes 1.02 times
+#     its limit ({glue:text}`rq_elev_plus_n:.3f` g): a path violation.
+#   - *Body flaps: they fly on for {glue:text}`rq_flap_plus_flown:.0f` s.*
+#     The flap takes {glue:text}`rq_flap_plus_runaway:.1f` s to reach +40°.
+#     The other surfaces hold the attitude, but they sit at a position
+#     limit in {glue:text}`rq_flap_plus_sat:.0f` % of the samples, and later
+#     in the flight the pitch demand leaves the attainable set (reach down
+#     to {glue:text}`rq_flap_plus_reach:.3f`). The attitude profile the
+#     guidance needs can no longer be flown. The re-solves end infeasible
+#     (`solver_failures`) before $h_f$. This is reported as a miss, never
+#     as a success.
+#
+# **Result at peak dynamic pressure** ({glue:text}`rq_tpeak:.1f` s):
+# {glue:text}`pk_plus_met` of {glue:text}`pk_hardovers` hard-overs meet
+# (35), against {glue:text}`pk_plus_met_100` of {glue:text}`pk_hardovers`
+# at 100 s. The elevons and flaps behave as at 100 s: +40° is lost
+# ({glue:text}`pk_elev_plus_met` of {glue:text}`pk_elev_plus_runs`
+# elevons, {glue:text}`pk_flap_plus_met` of {glue:text}`pk_flap_plus_runs`
+# flaps), −40° is not ({glue:text}`pk_elev_minus_met` of
+# {glue:text}`pk_elev_minus_runs` and {glue:text}`pk_flap_minus_met` of
+# {glue:text}`pk_flap_minus_runs`). Two elevon hard-overs fly on for
+# {glue:text}`pk_elev_plus_flown_hi:.0f` s before the path violation,
+# the other two are lost within {glue:text}`pk_elev_plus_flown_lo:.0f` s.
+# The **rudders**, which survived both hard-overs at 100 s, are now lost
+# both ways ({glue:text}`pk_rud_plus_met` and
+# {glue:text}`pk_rud_minus_met` of {glue:text}`pk_rud_plus_runs` each,
+# within {glue:text}`pk_rud_plus_flown_hi:.0f` s). The margin explains
+# it. A rudder at ±40° holds {glue:text}`pk_rud_yaw:.0f` % of the other
+# seven surfaces' summed yaw capacity at 100 s and
+# {glue:text}`pk_pk_rud_yaw:.0f` % at peak dynamic pressure. The other
+# seven alone can push back exactly {glue:text}`pk_rud_cancel:.2f` times
+# the held moment (the other rudder at its opposite limit) and no more.
+# With the jets, the margin shrinks from {glue:text}`pk_rud_cancel_jets:.2f`
+# at 100 s to {glue:text}`pk_pk_rud_cancel_jets:.2f` at peak dynamic
+# pressure: the jets' torque is fixed, while the surfaces' moments grow
+# with $\bar q$. During the {glue:text}`pk_rud_plus_runaway:.1f` s
+# runaway the yaw demand then goes
+# undelivered in at least {glue:text}`pk_pk_rud_short:.0f` % of the
+# samples, and the vehicle departs. **Stuck at peak dynamic pressure:**
+# {glue:text}`pks_met` of {glue:text}`pks_n` meet (35), with the surfaces
+# held at up to {glue:text}`pks_held_max:.1f`° and free surfaces at a
+# position limit in up to {glue:text}`pks_sat_max:.0f` % of the samples.
+#
+# The fix is not in the allocator: with the failed surface at +40° the
+# other seven and the jets cannot produce the moment. A real vehicle would
+# need a hard-over that does not run away (an actuator that fails to its
+# centre or holds, as the stuck runs show survivable), more pitch-axis jet
+# authority, or a guidance that re-plans for the trim it has left.
+# %% [markdown]
+# ## 8. Scale
 #
 # We measured the cost per run as the worker processes' CPU time divided by
 # the runs each flew. The machine had 2 cores shared by about seven
