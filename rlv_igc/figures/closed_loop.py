@@ -645,7 +645,7 @@ def surface_rates(flights, draw=True):
     Returns
     -------
     dict
-        Per flight: ``t`` (s), ``rate_deg_s`` (n, 8) (the largest |rate| of
+        Per flight: ``t`` (s), ``rate_deg_s`` (n, 8) (the largest ``|rate|`` of
         each surface over each sample, the channel ``delta_rate``), and
         ``rate_limit_deg_s`` (8, the summary's); ``"figure"`` if drawn.
     """
