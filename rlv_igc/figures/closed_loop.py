@@ -92,6 +92,15 @@ def _fig(nrows, ncols, size, **kw):
     return fig, axes
 
 
+def _legend_below(fig, axes, ncol=3):
+    """One legend for the whole figure, below its panels, at the style's size (no repeats)."""
+    entries = {}
+    for a in np.ravel(axes):
+        for h, lab in zip(*a.get_legend_handles_labels()):
+            entries.setdefault(lab, h)
+    fig.legend(list(entries.values()), list(entries), loc="outside lower center", ncol=ncol)
+
+
 def _panel(ax, tag, xlabel=None, ylabel=None):
     ax.set_title(tag, loc="left", fontsize=9)
     if xlabel:
@@ -592,9 +601,7 @@ def fig4d_effector_moments(flights, every=20, window=(300.0, 304.0), draw=True):
                    "time $t$ (s)", r"$10^3$ ft$\cdot$lbf")
             _panel(ax[2, i], f"(d{i + 7}) jets' torque, {lab.split()[0]}", "time $t$ (s)",
                    r"$10^3$ ft$\cdot$lbf")
-        ax[0, 0].legend(fontsize=6)
-        ax[1, 0].legend(fontsize=6)
-        ax[2, 0].legend(fontsize=6)
+        _legend_below(fig, ax[:, 0], ncol=2)
         data["figure"] = fig
     return data
 
@@ -633,7 +640,7 @@ def fig5_actuated(flights, draw=True):
                 _panel(a, f"({'abcdefgh'[2 * row + col]}) {SURFACE_LABELS[name]}",
                        "time $t$ (s)" if row == 3 else None, f"$\\delta_{{\\mathrm{{{name}}}}}$ (deg)")
                 a.set_ylim(1.1 * data["limit_deg"][j][0], 1.1 * data["limit_deg"][j][1])
-        ax[3, 0].legend(fontsize=6, loc="upper right", ncol=2)
+        _legend_below(fig, ax[3, 0], ncol=3)
         data["figure"] = fig
     return data
 

@@ -228,7 +228,7 @@ def draw_effector_authority(data):
     """Trim deflection against alpha per Mach (left) and the reach about each axis (right)."""
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(1, 2, figsize=(8.5, 3.4), constrained_layout=True)
+    fig, ax = plt.subplots(1, 2, figsize=(8.5, 4.6), layout="constrained")
     v, r = data["vehicle"], data.get("reference")
     a = data["alpha_deg"]
     for i, m in enumerate(data["mach"]):
@@ -257,8 +257,11 @@ def draw_effector_authority(data):
     ax[1].set_ylabel(r"reach (rad/s$^2$, nominal $I$)")
     ax[1].set_title(f"(b) reach at Mach {data['mach'][k]:g}, {data['qbar']:g} lbf/ft$^2$",
                     loc="left", fontsize=9)
-    ax[1].legend(fontsize=6, ncol=3, loc="upper center")
-    ax[0].legend(fontsize=7)
+    entries = {}                     # one legend below both panels, at the style's size
+    for x in ax:
+        for h, lab in zip(*x.get_legend_handles_labels()):
+            entries.setdefault(lab, h)
+    fig.legend(list(entries.values()), list(entries), loc="outside lower center", ncol=4)
     for x in ax:
         x.grid(True, alpha=0.3)
     return fig
