@@ -19,10 +19,14 @@ Examples
 
 import numpy as np
 
-__all__ = ["actuator_summary", "rcs_summary", "RATE_LIMITED_RTOL"]
+__all__ = ["actuator_summary", "rcs_summary", "RATE_LIMITED_RTOL", "JET_USED_RTOL", "JET_LIMIT_RTOL"]
 
 #: A sample counts as rate-limited when its peak rate is within this fraction of the limit.
 RATE_LIMITED_RTOL = 1e-9
+#: A jet axis is in use above this fraction of its torque limit (the allocator's round-off below).
+JET_USED_RTOL = 1e-6
+#: ... and at its limit from this fraction of it on.
+JET_LIMIT_RTOL = 1e-9
 
 
 def _deg(a):
@@ -138,12 +142,12 @@ def rcs_summary(vehicle, t, x, M_rcs, dt):
     qbar = 0.5 * atm.density(x[:, 0]) * x[:, 3] ** 2
     mach = atm.mach(x[:, 0], x[:, 3])
     on = np.array([jets.available(q, M) for q, M in zip(qbar, mach)]).reshape(-1, 3)
-    used = m > 1e-6 * T
+    used = m > JET_USED_RTOL * T
     out = {"torque_limit_ftlbf": T.tolist(), "qbar_handover_psf": jets.qbar_handover.tolist(),
            "mach_handover": jets.mach_handover.tolist(), "weight": jets.weight.tolist(),
            "peak_torque_ftlbf": [float(v) for v in (m.max(axis=0) if m.size else np.zeros(3))],
            "time_used_s": [float(c * dt) for c in used.sum(axis=0)],
-           "time_at_limit_s": [float(c * dt) for c in (m >= (1 - 1e-9) * T).sum(axis=0)],
+           "time_at_limit_s": [float(c * dt) for c in (m >= (1 - JET_LIMIT_RTOL) * T).sum(axis=0)],
            "impulse_ftlbfs": [float(v) for v in m.sum(axis=0) * dt]}
     first, last, hand = [], [], []
     for i in range(3):

@@ -589,10 +589,10 @@ def _after_failure(truth, vehicle, raw, failure, dt):
         there), ``time_rate_limited_after_s`` (8: samples at the rate limit
         times ``dt``, failed surface included), ``peak_rate_after_deg_s`` (8).
         With jets: ``jets_used_after_s``, ``jets_at_limit_after_s`` (3: roll,
-        pitch, yaw; ``|M_rcs| > 1e-6 T`` and ``>= (1 - 1e-9) T``),
+        pitch, yaw; as :func:`~rlv_igc.simulation.actuation.rcs_summary` counts them),
         ``jets_peak_after_ftlbf`` (3).
     """
-    from rlv_igc.simulation.actuation import RATE_LIMITED_RTOL
+    from rlv_igc.simulation.actuation import JET_LIMIT_RTOL, JET_USED_RTOL, RATE_LIMITED_RTOL
     from rlv_igc.simulation.fastloop import RECORD_SLICES
 
     j, held, k = failure
@@ -613,8 +613,9 @@ def _after_failure(truth, vehicle, raw, failure, dt):
     if vehicle.rcs is not None:
         m = np.abs(R[:, RECORD_SLICES["M_rcs"]])
         T = np.asarray(vehicle.rcs.torque_limit, dtype=float)
-        out.update(jets_used_after_s=[float(c * dt) for c in (m > 1e-6 * T).sum(axis=0)],
-                   jets_at_limit_after_s=[float(c * dt) for c in (m >= (1 - 1e-9) * T).sum(axis=0)],
+        out.update(jets_used_after_s=[float(c * dt) for c in (m > JET_USED_RTOL * T).sum(axis=0)],
+                   jets_at_limit_after_s=[float(c * dt)
+                                          for c in (m >= (1 - JET_LIMIT_RTOL) * T).sum(axis=0)],
                    jets_peak_after_ftlbf=[float(v) for v in m.max(axis=0)])
     return out
 
