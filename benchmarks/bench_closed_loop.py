@@ -9,7 +9,10 @@ and are never asserted in tests.
 
 Usage::
 
-    python benchmarks/bench_closed_loop.py [--repeats 1] [--measured]
+    python benchmarks/bench_closed_loop.py [--repeats 1] [--measured] [--resolver newton]
+
+``--resolver newton``: the warm re-solves by the active-set Newton of
+:mod:`rlv_igc.gpm.newton` (IPOPT where it does not converge), issue 20.
 """
 
 import argparse
@@ -22,6 +25,7 @@ import numpy as np
 from rlv_igc.machine import cpu_model, load_average
 from rlv_igc.paper import REPORTED
 from rlv_igc.simulation import flight_case
+from rlv_igc.simulation.case import RESOLVERS
 from rlv_igc.simulation.closed_loop import fly, offline_plan, guidance_vehicle
 
 
@@ -30,13 +34,15 @@ def main():
     ap.add_argument("--repeats", type=int, default=1)
     ap.add_argument("--measured", action="store_true", help="also fly the measured-clock Case 1")
     ap.add_argument("--profile", action="store_true", help="cProfile one fixed-clock flight")
+    ap.add_argument("--resolver", choices=RESOLVERS, default="ipopt",
+                    help="how the warm re-solves are solved (default ipopt)")
     args = ap.parse_args()
-    print(f"CPU: {cpu_model()}; load average {load_average()}")
-    case = flight_case(1, inertia_error=0.3)
+    print(f"CPU: {cpu_model()}; load average {load_average()}; resolver {args.resolver}")
+    case = flight_case(1, inertia_error=0.3).replace(resolver=args.resolver)
     t0 = time.perf_counter()
     offline_plan(guidance_vehicle(case.vehicle, case.path_margin), case.taem)
     print(f"Step 1 (off-line GPM, once per process): {time.perf_counter() - t0:.2f} s")
-    fly(flight_case(1, inertia_error=0.3, t_final=20.0))          # warm: numba, C library, NLP
+    fly(case.replace(t_final=20.0))          # warm: numba, C library, NLP
     walls, solves = [], []
     for _ in range(args.repeats):
         h = fly(case)
@@ -59,7 +65,7 @@ def main():
         pr.disable()
         pstats.Stats(pr).sort_stats("cumulative").print_stats(18)
     if args.measured:
-        m = fly(flight_case(1, inertia_error=0.3, clock="measured"))
+        m = fly(case.replace(clock="measured"))
         sm = m.meta["summary"]
         st = sm["solve_time_s"]
         p = REPORTED

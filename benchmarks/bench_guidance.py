@@ -17,7 +17,7 @@ Measures, on this machine (CPU model printed):
 * the split of IPOPT's time between function evaluations (casadi
   ``t_proc_nlp_*``) and the rest (linear solver + IPOPT's own work);
 * knobs: online mesh size, exact vs limited-memory Hessian, mu strategy,
-  warm-start bound push.
+  warm-start bound push, the active-set Newton re-solve (``resolver``).
 
 The paper's figures (Sect. 4): 0.4-1.85 s per re-solve, mean 0.5806 s,
 3.1316 s for the first solve after the retarget. Targets of issue 3:
@@ -187,6 +187,7 @@ def main(quick=False):
     # other processes on the 2 cores hits all of them alike.
     knobs = {
         f"default: mesh {G.ONLINE_MESH}, exact Hessian": {},
+        "resolver newton (active set)": dict(resolver="newton"),
         "mesh (6, 4)": dict(mesh=gpm.Mesh.uniform(6, 4)),
         "mesh (10, 5)": dict(mesh=gpm.Mesh.uniform(10, 5)),
         "mesh (16, 5)": dict(mesh=gpm.Mesh.uniform(16, 5)),

@@ -3,7 +3,7 @@
 Run::
 
     PYTHONPATH=. .venv/bin/python benchmarks/bench_resolve_methods.py [--case 1] [--quick]
-        [--slow-every 35] [--profile]
+        [--slow-every 35] [--profile] [--only NAME ...]
 
 What it does:
 
@@ -32,7 +32,9 @@ k``) run on every k-th one; their rows say on how many.
 Methods
 -------
 ``ipopt-warm``: today's multiplier warm start (``WARM_OPTIONS``);
-``ipopt-probing``: the same + ``mu_oracle probing``; ``sqp-<qp>``: casadi
+``ipopt-probing``: the same + ``mu_oracle probing``; ``newton``: the
+active-set Newton re-solve of :mod:`rlv_igc.gpm.newton` with the warm IPOPT
+where it does not converge (``method="newton"``); ``sqp-<qp>``: casadi
 ``sqpmethod`` (exact Hessian) with a conic plugin, warm-started from the
 shifted previous primal and dual; ``fatrop``: with ``structure_detection
 auto`` (refused: the GPM has no stage structure) and ``none``, on one re-solve; ``mesh (K, N)``: the same problems
@@ -56,6 +58,7 @@ import casadi as ca
 import numpy as np
 
 from rlv_igc import gpm
+from rlv_igc.gpm.newton import NEWTON_STATUS, WarmNewton
 from rlv_igc.machine import cpu_model, load_average
 from rlv_igc.simulation import closed_loop
 from rlv_igc.simulation.runs import named_flight_case
@@ -93,12 +96,12 @@ class _Recorder:
                 solve = tr.solve
 
                 def recording_solve(p=None, guess=None, *, warm_start_multipliers=False,
-                                    bounds=None, raise_on_failure=False):
+                                    bounds=None, raise_on_failure=False, method="ipopt"):
                     src = guess.solution if isinstance(guess, gpm.Guess) else guess
                     warm = bool(warm_start_multipliers) and tr._same_structure(src)
                     w0 = tr._pack_guess(guess)
                     sol = solve(p=p, guess=guess, warm_start_multipliers=warm_start_multipliers,
-                                bounds=bounds, raise_on_failure=raise_on_failure)
+                                bounds=bounds, raise_on_failure=raise_on_failure, method=method)
                     rec.records.append({"p": np.array(p, dtype=float), "guess": guess, "w0": w0,
                                         "warm": warm, "lam_x0": src.nlp["lam_x"].copy(),
                                         "lam_g0": src.nlp["lam_g"].copy(), "ref": sol})
@@ -211,6 +214,30 @@ class Method:
         c0, t0 = time.process_time(), time.perf_counter()
         res = solver(**a)
         return res, solver.stats(), time.perf_counter() - t0, time.process_time() - c0
+
+
+class NewtonThenIpopt:
+    """``method="newton"`` of ``GaussPseudospectral.solve`` as a solver callable:
+    the active-set Newton re-solve, the warm IPOPT instance where it does not
+    converge (the call's time includes the attempt)."""
+
+    def __init__(self, tr, warm):
+        self.newton, self.warm, self._stats, self.statuses = WarmNewton(tr), warm, {}, []
+
+    def __call__(self, **a):
+        out = self.newton.solve(a["p"], a["x0"], a.get("lam_g0"), a.get("lam_x0"), a["lbx"],
+                                a["lbg"], a["ubx"], a["ubg"])
+        self.statuses.append(out["status"])
+        if out["success"]:
+            self._stats = {"success": True, "return_status": NEWTON_STATUS,
+                           "iter_count": out["iterations"]}
+            return {k: out[k] for k in ("x", "f", "g", "lam_x", "lam_g")}
+        res = self.warm(**a)
+        self._stats = dict(self.warm.stats())
+        return res
+
+    def stats(self):
+        return self._stats
 
 
 # ----------------------------------------------------------------- agreement
@@ -429,7 +456,9 @@ def build_methods(og, slow_every, meshes=((6, 5), (8, 4), (6, 4))):
     probing = ca.nlpsol("gpm_warm_probing", "ipopt", tr._nlp, {
         **tr._derivatives, **tr.warm_options, "ipopt.mu_oracle": "probing"})
     ms = [Method("ipopt-warm (today)", tr, warm, cold=cold),
-          Method("ipopt-warm + mu_oracle probing", tr, probing, cold=cold)]
+          Method("ipopt-warm + mu_oracle probing", tr, probing, cold=cold),
+          Method("newton (active set; IPOPT where it fails)", tr, NewtonThenIpopt(tr, warm),
+                 cold=cold)]
     notes = []
     for qp in SQP_QPS:
         try:
@@ -477,6 +506,8 @@ def main(argv=None):
     ap.add_argument("--slow-every", type=int, default=35,
                     help="the SQP methods run on every k-th re-solve only (default 35)")
     ap.add_argument("--profile", action="store_true", help="profile the warm IPOPT re-solve")
+    ap.add_argument("--only", nargs="+", default=None,
+                    help="run only the methods whose names contain one of these strings")
     args = ap.parse_args(argv)
     print(f"CPU: {cpu_model()}; load average {load_average()}; "
           f"{len(os.sched_getaffinity(0))} cores")
@@ -489,10 +520,13 @@ def main(argv=None):
           f"{s['stop_reason']}, flight {time.perf_counter() - t0:.0f} s wall")
     period = float(named_flight_case(args.flight).guidance_period)
     methods, jac_fgs, notes = build_methods(og, args.slow_every)
+    if args.only:
+        methods = [m for m in methods if any(o in m.name for o in args.only)]
     for n in notes:
         print("  " + n)
-    for line in try_fatrop(og.transcription, records[len(records) // 2]):
-        print("  fatrop " + line)
+    if not args.only:
+        for line in try_fatrop(og.transcription, records[len(records) // 2]):
+            print("  fatrop " + line)
     t1 = time.perf_counter()
     run_methods(records, methods, jac_fgs, period)
     print(f"\nall methods, interleaved: {time.perf_counter() - t1:.0f} s wall; load average now "
@@ -500,6 +534,12 @@ def main(argv=None):
     print(table(methods))
     print()
     print(rti_table(methods))
+    for m in methods:
+        if isinstance(m.solver, NewtonThenIpopt):
+            st = m.solver.statuses
+            print(f"\n{m.name}: Newton attempts by status: "
+                  + ", ".join(f"{k} {st.count(k)}" for k in sorted(set(st), key=st.count,
+                                                                 reverse=True)))
     if args.profile:
         print("\nprofile of the warm IPOPT re-solve:")
         for line in profile_ipopt(og.transcription, records):

@@ -26,12 +26,14 @@ from rlv_igc.gpm.nodes import (barycentric_weights, differentiation_matrix,
 from rlv_igc.gpm.problem import OptimalControlProblem
 from rlv_igc.gpm.refine import estimate_errors, path_violations, refine_mesh
 from rlv_igc.gpm.solution import Solution
-from rlv_igc.gpm.transcription import (DEFAULT_OPTIONS, SUCCESS_STATUSES, WARM_OPTIONS,
+from rlv_igc.gpm.newton import NEWTON_STATUS, WarmNewton
+from rlv_igc.gpm.transcription import (DEFAULT_OPTIONS, METHODS, SUCCESS_STATUSES, WARM_OPTIONS,
                                        GaussPseudospectral)
 
 __all__ = [
     "OptimalControlProblem", "Mesh", "GaussPseudospectral", "Guess", "Solution",
     "solve", "estimate_errors", "path_violations", "refine_mesh", "lg_nodes", "barycentric_weights",
     "interpolation_matrix", "differentiation_matrix", "integration_matrix",
-    "DEFAULT_OPTIONS", "WARM_OPTIONS", "SUCCESS_STATUSES", "REFINE_OPTIONS",
+    "DEFAULT_OPTIONS", "WARM_OPTIONS", "SUCCESS_STATUSES", "REFINE_OPTIONS", "METHODS",
+    "WarmNewton", "NEWTON_STATUS",
 ]

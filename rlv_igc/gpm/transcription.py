@@ -132,11 +132,12 @@ import numpy as np
 from rlv_igc.errors import DimensionError, DomainError, NonFiniteError, UnknownNameError
 from rlv_igc.gpm.guess import Guess
 from rlv_igc.gpm.mesh import Mesh
+from rlv_igc.gpm.newton import NEWTON_STATUS, WarmNewton
 from rlv_igc.gpm.nodes import differentiation_matrix, lg_nodes
 from rlv_igc.gpm.problem import OptimalControlProblem, _bounds, _intersect
 from rlv_igc.gpm.solution import Solution
 
-__all__ = ["GaussPseudospectral", "DEFAULT_OPTIONS", "WARM_OPTIONS", "SUCCESS_STATUSES"]
+__all__ = ["GaussPseudospectral", "DEFAULT_OPTIONS", "WARM_OPTIONS", "SUCCESS_STATUSES", "METHODS"]
 
 #: casadi nlpsol options used unless overridden: a silent IPOPT; record_time
 #: keeps casadi's t_proc_total/t_wall_total in the stats. ``no_nlp_grad`` with
@@ -163,6 +164,8 @@ WARM_OPTIONS = {
     "ipopt.mu_init": 1e-6,
     "ipopt.mu_strategy": "adaptive",
 }
+#: solvers of :meth:`GaussPseudospectral.solve` (``method``)
+METHODS = ("ipopt", "newton")
 #: IPOPT return statuses counted as converged.
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 #: statuses after which IPOPT's iteration counter is meaningless (no iterations ran)
@@ -231,6 +234,7 @@ class GaussPseudospectral:
         start = time.perf_counter()
         self._build()
         self._solvers = {}  # IPOPT instances, created on first use (_solver_for)
+        self._newton_solver = None  # the active-set Newton re-solver (_newton)
         self._default_bounds = self._bound_vectors(None)
         self.build_time = time.perf_counter() - start
 
@@ -457,7 +461,7 @@ class GaussPseudospectral:
 
     # ------------------------------------------------------------------ solve
     def solve(self, p=None, guess=None, *, warm_start_multipliers=False,
-              bounds=None, raise_on_failure=False):
+              bounds=None, raise_on_failure=False, method="ipopt"):
         """Solve the NLP for parameters p from a guess; nothing is rebuilt.
 
         Parameters
@@ -486,11 +490,25 @@ class GaussPseudospectral:
             event``, each a pair (lb, ub) shaped as in the problem.
         raise_on_failure : bool, optional
             Raise ``ConvergenceError`` instead of returning a failed Solution.
+        method : {"ipopt", "newton"}, optional
+            ``"newton"``: with multipliers to warm-start from, first the
+            active-set Newton re-solve of :mod:`rlv_igc.gpm.newton`; when it
+            does not converge (its status in ``stats["newton_status"]``),
+            IPOPT solves as with ``"ipopt"`` and ``wall_time`` includes
+            the attempt. ``stats["method"]`` says which solved. Default
+            ``"ipopt"``.
 
         Returns
         -------
         Solution
+
+        Raises
+        ------
+        UnknownNameError
+            ``method`` is not one of :data:`METHODS`.
         """
+        if method not in METHODS:
+            raise UnknownNameError(f"method must be one of {METHODS}; found {method!r}")
         pr = self.problem
         if p is None and pr.n_p:
             raise DimensionError(f"p must have shape ({pr.n_p},); found None")
@@ -525,11 +543,24 @@ class GaussPseudospectral:
             g = guess if isinstance(guess, Guess) else Guess.from_solution(guess)
             args["lam_x0"], args["lam_g0"] = self._interpolated_multipliers(g)
             use_warm = True
+        attempt, newton_status = 0.0, None
+        if method == "newton" and use_warm and self._derivatives:
+            nres = self._newton().solve(p, w0, np.asarray(args["lam_g0"], dtype=float),
+                                        np.asarray(args["lam_x0"], dtype=float), lbw, lbg, ubw, ubg)
+            newton_status, attempt = nres["status"], nres["wall_time"]
+            if nres["success"]:
+                st = {"success": True, "return_status": NEWTON_STATUS,
+                      "iter_count": nres["iterations"]}
+                sol = self._solution(nres, st, p, attempt, use_warm)
+                sol.stats.update(method="newton", newton_status=newton_status,
+                                 newton_kkt=nres["kkt"])
+                return sol
         solver = self._solver_for(use_warm)
         start = time.perf_counter()
         res = _interruptible(solver, args)
-        wall = time.perf_counter() - start
+        wall = time.perf_counter() - start + attempt
         sol = self._solution(res, solver.stats(), p, wall, use_warm)
+        sol.stats.update(method="ipopt", newton_status=newton_status)
         if raise_on_failure:
             sol.raise_on_failure()
         return sol
@@ -592,6 +623,14 @@ class GaussPseudospectral:
         lam_x[2 + nx * m.n_points:] = density(lx[2 + nx * om.n_points:], nu)
         return lam_x, lam_g
 
+    def _newton(self):
+        """The active-set Newton re-solver of this NLP (built on first use)."""
+        if self._newton_solver is None:
+            start = time.perf_counter()
+            self._newton_solver = WarmNewton(self)
+            self.build_time += time.perf_counter() - start
+        return self._newton_solver
+
     def _same_structure(self, sol):
         tr = sol.source
         return tr is self or (isinstance(tr, GaussPseudospectral)
@@ -607,10 +646,11 @@ class GaussPseudospectral:
         t = t0 + 0.5 * (m.tau + 1.0) * (tf - t0)
         u, lam, lam_end = self._controls_costates(u_lg, lam_g)
         status = st.get("return_status", "unknown")
-        ok = bool(st.get("success", False)) and status in SUCCESS_STATUSES
+        ok = bool(st.get("success", False)) and status in SUCCESS_STATUSES + (NEWTON_STATUS,)
         ok = ok and np.all(np.isfinite(w))
         iterations = -1 if status in _EXCEPTION_STATUSES else int(st.get("iter_count", -1))
         msg = ("converged" if ok and status == SUCCESS_STATUSES[0] else
+               "converged (active-set Newton, KKT conditions checked)" if ok and status == NEWTON_STATUS else
                "converged only to IPOPT's acceptable_tol (looser than tol)" if ok else
                f"IPOPT did not converge ({status}) after {iterations} iterations"
                if iterations >= 0 else f"IPOPT did not converge ({status}); it stopped with an error")

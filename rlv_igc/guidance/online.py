@@ -7,7 +7,7 @@ from typing import NamedTuple
 import numpy as np
 
 from rlv_igc import gpm
-from rlv_igc.errors import DomainError, NonFiniteError
+from rlv_igc.errors import DomainError, NonFiniteError, UnknownNameError
 from rlv_igc.guidance.ocp import (
     ONLINE_MESH,
     SCALE_SLICE,
@@ -66,6 +66,12 @@ class OnlineGuidance:
         warm start) exist before the first timed re-solve and :attr:`last`
         is a solution of this NLP (default True; the priming solves have
         the same budget).
+    resolver : {"ipopt", "newton"}, optional
+        How a warm re-solve is solved (``method`` of
+        :meth:`rlv_igc.gpm.GaussPseudospectral.solve`): ``"ipopt"`` (the
+        default) or ``"newton"``, the active-set Newton re-solve with IPOPT
+        when it does not converge (issue 20; ``benchmarks/RESULTS_resolve_methods.md``).
+        A retarget (no multipliers) is always solved by IPOPT.
     budget : float or None, optional
         Wall-time budget of one re-solve, s (> 0; default None or inf: no limit).
         IPOPT stops at it (``ipopt.max_wall_time``), and a re-solve whose
@@ -93,7 +99,11 @@ class OnlineGuidance:
 
     def __init__(self, vehicle, reference, *, taem="original", mesh=None,
                  cost="min_final_latitude", options=None, warm_options=None,
-                 warm_start_multipliers=True, prime=True, budget=None, **ocp_kwargs):
+                 warm_start_multipliers=True, prime=True, budget=None, resolver="ipopt",
+                 **ocp_kwargs):
+        if resolver not in gpm.METHODS:
+            raise UnknownNameError(f"resolver must be one of {gpm.METHODS}; found {resolver!r}")
+        self.resolver = resolver
         budget = _budget(budget)
         if budget is not None:  # IPOPT stops at the budget (both instances)
             limit = {"ipopt.max_wall_time": budget}
@@ -171,7 +181,8 @@ class OnlineGuidance:
             tf = max(prev.tf, float(t_now) + 1.0)
             guess = gpm.Guess.from_solution(prev, t0=float(t_now), tf=tf)
         warm = self.warm_start_multipliers and not retarget
-        sol = self.transcription.solve(p=p, guess=guess, warm_start_multipliers=warm)
+        sol = self.transcription.solve(p=p, guess=guess, warm_start_multipliers=warm,
+                                       method=self.resolver)
         elapsed = time.perf_counter() - start
         sol.stats["resolve_wall_time"] = elapsed
         timeout = sol.status in TIMEOUT_STATUSES
@@ -186,7 +197,8 @@ class OnlineGuidance:
                              "tf": sol.tf, "retarget": retarget,
                              "multiplier_warm_start": sol.stats["multiplier_warm_start"],
                              "lift_scale": float(kl), "drag_scale": float(kd),
-                             "timeout": bool(timeout), "fallback": not sol.success})
+                             "timeout": bool(timeout), "fallback": not sol.success,
+                             "method": sol.stats.get("method", "ipopt")})
         if sol.success:
             self.taem, self.last = target, sol
         return sol

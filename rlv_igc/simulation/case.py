@@ -68,6 +68,9 @@ CLOCKS = ("fixed", "measured")
 #: the last plan with the terminal predictor-corrector of
 #: :mod:`rlv_igc.guidance.terminal` down to the h_f crossing (beyond the paper).
 TERMINAL_MODES = ("hold", "feedback")
+#: how the on-line warm re-solves are solved (:class:`rlv_igc.guidance.OnlineGuidance`'s
+#: ``resolver``): IPOPT, or the active-set Newton re-solve with IPOPT behind it
+RESOLVERS = ("ipopt", "newton")
 
 
 def _vec3(name, v):
@@ -413,7 +416,11 @@ class Case:
         stay below 5 % of (35)'s tolerances and the correction stays 0),
         ``truth_change`` (None, or ``(t, vehicle)``: from ``t`` s on the
         truth flies ``vehicle``, with the same inertia error -- a scheduled
-        jump of the truth, for tests of what reacts to it; default None).
+        jump of the truth, for tests of what reacts to it; default None),
+        ``resolver`` (:data:`RESOLVERS`, default ``"ipopt"``: how the on-line
+        warm re-solves are solved; ``"newton"``: the active-set Newton
+        re-solve of :mod:`rlv_igc.gpm.newton`, IPOPT where it does not
+        converge; issue 20).
 
     Raises
     ------
@@ -478,6 +485,7 @@ class Case:
     path_protection: bool = True
     terminal: str = "feedback"
     truth_change: tuple = None
+    resolver: str = "ipopt"
     density_uncertainty: float = DENSITY_UNCERTAINTY
 
     def __post_init__(self):
@@ -570,6 +578,7 @@ CASE_CHECKS = {
     "path_protection": _flag,
     "terminal": _one_of(TERMINAL_MODES),
     "truth_change": _optional(lambda name, v: _truth_change(name, v)),   # (t s, Vehicle)
+    "resolver": _one_of(RESOLVERS),
     "density_uncertainty": _real(low=0.0, high=1.0, high_open=True),      # relative
 }
 

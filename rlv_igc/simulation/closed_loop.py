@@ -394,6 +394,7 @@ def fly(case, *, offline=None, progress=None, kernel_backend="compiled"):
     plan = offline_plan(gv, case.taem) if offline is None else offline
     opts = dict(case.guidance_options)
     guidance = (OnlineGuidance(gv, plan, taem=taem, budget=resolve_budget(case),
+                               resolver=case.resolver,
                                **({"options": opts, "warm_options": opts} if opts else {}))
                 if case.guidance == "online" else None)     # offline baseline: no re-solve object
     if kernel_backend == "numpy":       # the all-Python reference: the readable predictor
