@@ -9,10 +9,11 @@ and are never asserted in tests.
 
 Usage::
 
-    python benchmarks/bench_closed_loop.py [--repeats 1] [--measured] [--resolver newton]
+    python benchmarks/bench_closed_loop.py [--repeats 1] [--measured] [--resolver ipopt]
 
-``--resolver newton``: the warm re-solves by the active-set Newton of
-:mod:`rlv_igc.gpm.newton` (IPOPT where it does not converge), issue 20.
+``--resolver``: ``newton`` (the default), the warm re-solves by the
+active-set Newton of :mod:`rlv_igc.gpm.newton` (IPOPT where it does not
+converge), or ``ipopt`` alone (before issue 20).
 """
 
 import argparse
@@ -34,8 +35,8 @@ def main():
     ap.add_argument("--repeats", type=int, default=1)
     ap.add_argument("--measured", action="store_true", help="also fly the measured-clock Case 1")
     ap.add_argument("--profile", action="store_true", help="cProfile one fixed-clock flight")
-    ap.add_argument("--resolver", choices=RESOLVERS, default="ipopt",
-                    help="how the warm re-solves are solved (default ipopt)")
+    ap.add_argument("--resolver", choices=RESOLVERS, default=RESOLVERS[0],
+                    help="how the warm re-solves are solved (default: the package's, newton)")
     args = ap.parse_args()
     print(f"CPU: {cpu_model()}; load average {load_average()}; resolver {args.resolver}")
     case = flight_case(1, inertia_error=0.3).replace(resolver=args.resolver)

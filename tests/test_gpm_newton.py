@@ -112,7 +112,8 @@ def test_newton_needs_exact_derivatives():
 def reentry():
     vehicle = load_vehicle()
     ref = G.solve_offline(vehicle, "original")
-    return ref, G.OnlineGuidance(vehicle, ref), G.OnlineGuidance(vehicle, ref, resolver="newton")
+    return (ref, G.OnlineGuidance(vehicle, ref, resolver="ipopt"),
+            G.OnlineGuidance(vehicle, ref, resolver="newton"))
 
 
 def test_reentry_resolves_agree_with_ipopt(reentry):
@@ -136,6 +137,15 @@ def test_reentry_resolves_agree_with_ipopt(reentry):
     methods = [h["method"] for h in newton.history]
     assert methods.count("newton") >= 3, methods        # measured: 5 of 5
     assert set(h["method"] for h in ipopt.history) == {"ipopt"}
+
+
+def test_newton_is_the_default_resolver(reentry):
+    """Since issue 20 the on-line guidance and the flight cases solve warm
+    re-solves by Newton unless told otherwise."""
+    from rlv_igc.simulation.case import RESOLVERS
+    from rlv_igc.simulation.runs import named_flight_case
+    assert reentry[2].resolver == "newton" and RESOLVERS[0] == "newton"
+    assert named_flight_case("case1/+0.3").resolver == "newton"
 
 
 def test_resolver_names_are_checked(reentry):

@@ -276,10 +276,17 @@ glue("act_jets_M", float(np.abs(hj.M_cmd).max()), display=False)
 # ```
 
 # %% tags=["nbval-check-output"]
-Table(["flight", "stop", "at t, s", "elevons at their rate limit, s",
-       "flaps at their rate limit, s"],
-      [[name, s["stop_reason"], f"{s['flight_time_s']:.1f}",
-        f"{max(s['actuator']['time_rate_limited_s'][:4]):.1f}",
+Table(["flight", "stop", "at t, s"],
+      [[name, s["stop_reason"], f"{s['flight_time_s']:.1f}"]
+       for name, s in ((n, h.meta["summary"]) for n, h in actuated.items())])
+
+# %%
+# the times at the rate limits (not checked by nbval: in the actuators'
+# limit cycle they move by tenths of a second with the last digits of the
+# re-solves, e.g. 2.7 -> 3.1 s for the elevons from the IPOPT to the
+# Newton re-solve; tests/test_realistic_flights.py bounds them)
+Table(["flight", "elevons at their rate limit, s", "flaps at their rate limit, s"],
+      [[name, f"{max(s['actuator']['time_rate_limited_s'][:4]):.1f}",
         f"{s['actuator']['time_rate_limited_s'][4]:.1f}"]
        for name, s in ((n, h.meta["summary"]) for n, h in actuated.items())])
 

@@ -66,12 +66,14 @@ class OnlineGuidance:
         warm start) exist before the first timed re-solve and :attr:`last`
         is a solution of this NLP (default True; the priming solves have
         the same budget).
-    resolver : {"ipopt", "newton"}, optional
+    resolver : {"newton", "ipopt"}, optional
         How a warm re-solve is solved (``method`` of
-        :meth:`rlv_igc.gpm.GaussPseudospectral.solve`): ``"ipopt"`` (the
-        default) or ``"newton"``, the active-set Newton re-solve with IPOPT
-        when it does not converge (issue 20; ``benchmarks/RESULTS_resolve_methods.md``).
-        A retarget (no multipliers) is always solved by IPOPT.
+        :meth:`rlv_igc.gpm.GaussPseudospectral.solve`): ``"newton"`` (the
+        default), the active-set Newton re-solve with IPOPT when it does
+        not converge (issue 20; ``benchmarks/RESULTS_resolve_methods.md``:
+        the same plans to 9e-5 deg at half the CPU), or ``"ipopt"`` alone
+        (every solve before 2026-12-24, and the committed campaign stores).
+        The priming solves and a retarget (no multipliers) are IPOPT's.
     budget : float or None, optional
         Wall-time budget of one re-solve, s (> 0; default None or inf: no limit).
         IPOPT stops at it (``ipopt.max_wall_time``), and a re-solve whose
@@ -99,7 +101,7 @@ class OnlineGuidance:
 
     def __init__(self, vehicle, reference, *, taem="original", mesh=None,
                  cost="min_final_latitude", options=None, warm_options=None,
-                 warm_start_multipliers=True, prime=True, budget=None, resolver="ipopt",
+                 warm_start_multipliers=True, prime=True, budget=None, resolver="newton",
                  **ocp_kwargs):
         if resolver not in gpm.METHODS:
             raise UnknownNameError(f"resolver must be one of {gpm.METHODS}; found {resolver!r}")

@@ -70,7 +70,7 @@ CLOCKS = ("fixed", "measured")
 TERMINAL_MODES = ("hold", "feedback")
 #: how the on-line warm re-solves are solved (:class:`rlv_igc.guidance.OnlineGuidance`'s
 #: ``resolver``): IPOPT, or the active-set Newton re-solve with IPOPT behind it
-RESOLVERS = ("ipopt", "newton")
+RESOLVERS = ("newton", "ipopt")
 
 
 def _vec3(name, v):
@@ -417,10 +417,11 @@ class Case:
         ``truth_change`` (None, or ``(t, vehicle)``: from ``t`` s on the
         truth flies ``vehicle``, with the same inertia error -- a scheduled
         jump of the truth, for tests of what reacts to it; default None),
-        ``resolver`` (:data:`RESOLVERS`, default ``"ipopt"``: how the on-line
-        warm re-solves are solved; ``"newton"``: the active-set Newton
-        re-solve of :mod:`rlv_igc.gpm.newton`, IPOPT where it does not
-        converge; issue 20).
+        ``resolver`` (:data:`RESOLVERS`, default ``"newton"``: how the on-line
+        warm re-solves are solved, by the active-set Newton re-solve of
+        :mod:`rlv_igc.gpm.newton` with IPOPT where it does not converge;
+        ``"ipopt"``: IPOPT alone, as every flight before 2026-12-24 and the
+        committed campaign stores; issue 20).
 
     Raises
     ------
@@ -485,7 +486,7 @@ class Case:
     path_protection: bool = True
     terminal: str = "feedback"
     truth_change: tuple = None
-    resolver: str = "ipopt"
+    resolver: str = "newton"
     density_uncertainty: float = DENSITY_UNCERTAINTY
 
     def __post_init__(self):
