@@ -1005,6 +1005,10 @@ def _estimator_argument(p):
     p.add_argument("--path-protection", choices=("on", "off"), default="on",
                    help="on (default): the sensed-load limiter on alpha and sigma between "
                         "re-solves (rlv_igc.guidance.protection); off: none (an ablation)")
+    p.add_argument("--resolver", choices=("newton", "ipopt"), default="newton",
+                   help="how the warm re-solves are solved: newton (default; the active-set "
+                        "Newton re-solve, IPOPT where it does not converge, rlv_igc.gpm.newton) "
+                        "or ipopt (IPOPT alone: the stores flown before 2026-12-24)")
 
 
 def truth_scales(text):
@@ -1068,7 +1072,7 @@ def _simulate_run(args):
                        record_every=args.record_every, t_final=args.t_final,
                        estimator=args.estimator == "on", navigation_error=args.navigation_error == "on",
                        terminal=args.terminal, path_protection=args.path_protection == "on",
-                       **_density_keyword(args), **kw)
+                       resolver=args.resolver, **_density_keyword(args), **kw)
     gv = guidance_vehicle(vehicle, case.path_margin, case.density_uncertainty)
     target = taem_interface(case.taem)
     plan = None
@@ -1190,7 +1194,7 @@ def _campaign_run(args):
                         guidance=args.guidance, failures=args.failures, estimator=args.estimator == "on",
                         navigation_error=args.navigation_error == "on", terminal=args.terminal,
                         path_protection=args.path_protection == "on", **_density_keyword(args),
-                        **vkw, **mkw)
+                        resolver=args.resolver, **vkw, **mkw)
     bar = progress_bar(sys.stderr)
 
     def log(message):

@@ -155,3 +155,26 @@ def test_resolver_names_are_checked(reentry):
     from rlv_igc.simulation.runs import named_flight_case
     with pytest.raises(DomainError, match="resolver"):
         named_flight_case("case1/+0.3").replace(resolver="fast")
+
+
+def test_campaigns_record_the_resolver_and_old_stores_replay_by_ipopt():
+    """A campaign records the resolver unless it is IPOPT: the stores flown
+    before the Newton re-solve have no such setting, read back as IPOPT's
+    and replay as they were flown (and a default campaign does not resume
+    into them)."""
+    import json
+    from pathlib import Path
+
+    from rlv_igc.campaign import CampaignSpec
+    from rlv_igc.campaign.runner import campaign_case
+
+    assert CampaignSpec(4).settings()["resolver"] == "newton"
+    old = CampaignSpec(4, resolver="ipopt").settings()
+    assert "resolver" not in old and CampaignSpec.from_settings(old).resolver == "ipopt"
+    assert CampaignSpec.from_settings(CampaignSpec(4).settings()) == CampaignSpec(4)
+    assert campaign_case(CampaignSpec(4, resolver="ipopt"), 1).resolver == "ipopt"
+    assert campaign_case(CampaignSpec(4), 1).resolver == "newton"
+    stored = Path(__file__).resolve().parents[1] / "rlv_igc/data/campaigns/case1-robust/campaign.json"
+    assert CampaignSpec.from_settings(json.loads(stored.read_text())).resolver == "ipopt"
+    with pytest.raises(DomainError, match="resolver must be one of"):
+        CampaignSpec(4, resolver="fast")

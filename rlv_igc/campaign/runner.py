@@ -130,6 +130,14 @@ class CampaignSpec:
     jets : str, optional
         The jets' hand-over schedule of ``effectors="realistic"``
         (:data:`rlv_igc.vehicle.JET_SCHEDULES`, default ``"pitch_kept"``).
+    resolver : {"newton", "ipopt"}, optional
+        :attr:`rlv_igc.simulation.Case.resolver` of every run: how the
+        on-line warm re-solves are solved (default ``"newton"``, the
+        active-set Newton re-solve with IPOPT behind it; issue 20).
+        Recorded when not ``"ipopt"``: the stores written before the field
+        were flown by IPOPT alone, so a missing setting reads back as
+        ``"ipopt"``, their rows replay as they were flown, and a default
+        campaign does not resume into them (the settings differ).
     failure_time : float, optional
         Case 3: the time of the failure, s (default
         :data:`rlv_igc.campaign.FAILURE_TIME`, 100 s; e.g.
@@ -181,9 +189,14 @@ class CampaignSpec:
     effectors: str = None
     jets: str = "pitch_kept"
     failure_time: float = FAILURE_TIME
+    resolver: str = "newton"
 
     def __post_init__(self):
+        from rlv_igc.simulation.case import RESOLVERS
         from rlv_igc.vehicle import JET_SCHEDULES
+
+        if not (isinstance(self.resolver, str) and self.resolver in RESOLVERS):
+            raise DomainError(f"resolver must be one of {RESOLVERS}; found {self.resolver!r}")
 
         if not (self.effectors is None or (isinstance(self.effectors, str)
                                            and self.effectors in EFFECTOR_SETS)):
@@ -262,7 +275,8 @@ class CampaignSpec:
                    {"effectors": effector_set_settings(self.effectors, self.jets)}),
                 **({"failure_time": self.failure_time}
                    if self.case == 3 and (self.effectors is not None
-                                          or self.failure_time != FAILURE_TIME) else {})}
+                                          or self.failure_time != FAILURE_TIME) else {}),
+                **({} if self.resolver == "ipopt" else {"resolver": self.resolver})}
 
     @classmethod
     def from_settings(cls, settings):
@@ -288,7 +302,9 @@ class CampaignSpec:
                        path_protection=settings.get("path_protection", False),
                        density_uncertainty=settings.get("density_uncertainty", 0.0),
                        **_effector_keywords(settings.get("effectors")),
-                       failure_time=settings.get("failure_time", FAILURE_TIME))
+                       failure_time=settings.get("failure_time", FAILURE_TIME),
+                       # stores flown before the Newton re-solve replay as flown: IPOPT
+                       resolver=settings.get("resolver", "ipopt"))
         except KeyError as e:
             raise DataFileError(f"campaign settings lack the setting {e.args[0]!r}") from None
         except (TypeError, ValueError) as e:
@@ -327,7 +343,8 @@ def campaign_case(spec, index):
     Case 1/2: :func:`~rlv_igc.campaign.dispersed_case` of the run's draws
     (:func:`~rlv_igc.campaign.draw` of ``(spec.seed, index)``); Case 3: the
     table's :func:`~rlv_igc.campaign.failure_case`. Both carry the spec's
-    time limit, preset, guidance mode and planning margin ``path_margin``.
+    time limit, preset, guidance mode, planning margin ``path_margin`` and
+    ``resolver``.
 
     Examples
     --------
@@ -335,6 +352,10 @@ def campaign_case(spec, index):
     >>> c.path_margin, c.seed == run_seed(20261213, 2), c.plant_vehicle.n_max == c.vehicle.n_max
     (0.06, True, True)
     """
+    return _campaign_case(spec, index).replace(resolver=spec.resolver)
+
+
+def _campaign_case(spec, index):
     if spec.case == 3:
         return failure_case(nominal_vehicle(spec.vehicle, spec.effectors, spec.jets), index,
                             failure_time=spec.failure_time, t_final=spec.t_final, preset=spec.preset,
