@@ -985,6 +985,8 @@ def _density_keyword(args):
 
 
 def _estimator_argument(p):
+    from rlv_igc.simulation.case import RESOLVERS
+
     p.add_argument("--estimator", choices=("on", "off"), default="on",
                    help="on (default): the on-line re-plans use the on-board estimates of the lift and drag "
                         "multipliers K_L, K_D (rlv_igc.navigation); off: the nominal model (an ablation; the "
@@ -1005,7 +1007,7 @@ def _estimator_argument(p):
     p.add_argument("--path-protection", choices=("on", "off"), default="on",
                    help="on (default): the sensed-load limiter on alpha and sigma between "
                         "re-solves (rlv_igc.guidance.protection); off: none (an ablation)")
-    p.add_argument("--resolver", choices=("newton", "ipopt"), default="newton",
+    p.add_argument("--resolver", choices=RESOLVERS, default=RESOLVERS[0],
                    help="how the warm re-solves are solved: newton (default; the active-set "
                         "Newton re-solve, IPOPT where it does not converge, rlv_igc.gpm.newton) "
                         "or ipopt (IPOPT alone: the stores flown before 2026-12-24)")

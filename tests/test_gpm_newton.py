@@ -10,7 +10,7 @@ from rlv_igc import gpm
 from rlv_igc import guidance as G
 from rlv_igc.errors import DomainError, UnknownNameError
 from rlv_igc.gpm import examples as ex
-from rlv_igc.gpm.newton import NEWTON_FAILURES, NEWTON_STATUS, WarmNewton
+from rlv_igc.gpm.newton import ACTIVE_TOL, NEWTON_FAILURES, NEWTON_STATUS, WarmNewton
 from rlv_igc.vehicle import load_vehicle
 
 
@@ -25,7 +25,6 @@ def kkt_residual(tr, sol):
     multipliers, from the transcription's casadi graph differentiated here
     (MX AD of f and g: not the exact derivative functions Newton uses)."""
     w, p = tr._nlp["x"], tr._nlp["p"]
-    lag_grad = ca.Function("lg", [w, p, ca.MX.sym("l", tr.n_con)], [])
     lam = ca.MX.sym("lam", tr.n_con)
     grad = ca.gradient(tr._nlp["f"] + ca.dot(lam, tr._nlp["g"]), w)
     lag_grad = ca.Function("lg", [w, p, lam], [grad, tr._nlp["g"]])
@@ -47,7 +46,9 @@ def test_newton_resolve_reaches_the_published_optimum(brach):
     assert newton.stats["method"] == "newton" and ipopt.stats["method"] == "ipopt"
     assert newton.tf == pytest.approx(ex.brachistochrone_time(9.5, 5.0), rel=1e-6)
     np.testing.assert_allclose(newton.nlp["w"], ipopt.nlp["w"], atol=1e-6)
-    assert newton.cost == pytest.approx(ipopt.cost, rel=1e-8)
+    # both converged (IPOPT to tol 1e-8, Newton to 1e-9, scaled NLP): the same cost to
+    # 10x their tolerances, not to rounding
+    assert newton.cost == pytest.approx(ipopt.cost, rel=1e-7)
     stat, prim = kkt_residual(tr, newton)
     assert stat < 1e-8 and prim < 1e-8
     assert newton.stats["iterations"] >= 1
@@ -86,9 +87,14 @@ def test_a_bound_that_would_be_left_is_released(brach):
     releases it and Newton converges to the free optimum, with a valid
     sign on every bound still held."""
     tr, sol0 = brach
+    lbw, lbg, ubw, ubg = tr._default_bounds
+    lx0, w0 = sol0.nlp["lam_x"], sol0.nlp["w"]
+    start = (lbw != ubw) & (lx0 < -ACTIVE_TOL) & (-lx0 > w0 - lbw)   # held at the start
+    assert start.sum() >= 1                                          # (the x >= 0 bound)
     sol = tr.solve(p=[10.0], guess=sol0, warm_start_multipliers=True, method="newton")
     assert sol.success and sol.stats["method"] == "newton", sol.stats
-    lbw, lbg, ubw, ubg = tr._default_bounds
+    # released: no multiplier left on it, and the point strictly inside the bound
+    assert np.all(sol.nlp["lam_x"][start] == 0.0) and np.all(sol.nlp["w"][start] > lbw[start])
     held_lo = (lbw != ubw) & (sol.nlp["lam_x"] != 0.0)
     assert np.all(sol.nlp["lam_x"][held_lo] <= 0.0)
     np.testing.assert_allclose(sol.nlp["w"], sol0.nlp["w"], atol=1e-5)

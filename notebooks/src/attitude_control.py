@@ -284,7 +284,8 @@ Table(["flight", "stop", "at t, s"],
 # the times at the rate limits (not checked by nbval: in the actuators'
 # limit cycle they move by tenths of a second with the last digits of the
 # re-solves, e.g. 2.7 -> 3.1 s for the elevons from the IPOPT to the
-# Newton re-solve; tests/test_realistic_flights.py bounds them)
+# Newton re-solve; tests/test_realistic_flights.py checks that without the
+# jets the elevons reach their limit for over 1 s)
 Table(["flight", "elevons at their rate limit, s", "flaps at their rate limit, s"],
       [[name, f"{max(s['actuator']['time_rate_limited_s'][:4]):.1f}",
         f"{s['actuator']['time_rate_limited_s'][4]:.1f}"]

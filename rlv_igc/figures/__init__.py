@@ -18,6 +18,17 @@ __all__ = ["STYLE", "Table", "styled"]
 STYLE = Path(__file__).with_name("rlv_igc.mplstyle")
 
 
+def _legend_below(fig, axes, ncol=3):
+    """One legend for the whole figure, below its panels, at the style's size (no repeats)."""
+    import numpy as np
+
+    entries = {}
+    for a in np.ravel(axes):
+        for h, lab in zip(*a.get_legend_handles_labels()):
+            entries.setdefault(lab, h)
+    fig.legend(list(entries.values()), list(entries), loc="outside lower center", ncol=ncol)
+
+
 def styled(func):
     """Run a figure function under the book's matplotlib style :data:`STYLE`.
 

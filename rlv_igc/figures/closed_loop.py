@@ -21,7 +21,7 @@ control moments; Fig. 5 the eight surface deflections, one panel each.
 import numpy as np
 
 from rlv_igc.paper import DELTA_LIMIT, REPORTED
-from rlv_igc.figures import styled
+from rlv_igc.figures import _legend_below, styled
 
 __all__ = ["table1", "table1_markdown", "fig2_update_times", "fig2_attitude", "fig2_trajectory",
            "fig3_tracking", "fig4_path", "fig5_deflections", "paper_gains_flights", "flight_label",
@@ -90,15 +90,6 @@ def _fig(nrows, ncols, size, **kw):
 
     fig, axes = plt.subplots(nrows, ncols, figsize=size, dpi=DPI, constrained_layout=True, squeeze=False, **kw)
     return fig, axes
-
-
-def _legend_below(fig, axes, ncol=3):
-    """One legend for the whole figure, below its panels, at the style's size (no repeats)."""
-    entries = {}
-    for a in np.ravel(axes):
-        for h, lab in zip(*a.get_legend_handles_labels()):
-            entries.setdefault(lab, h)
-    fig.legend(list(entries.values()), list(entries), loc="outside lower center", ncol=ncol)
 
 
 def _panel(ax, tag, xlabel=None, ylabel=None):

@@ -21,7 +21,7 @@ from rlv_igc.outputs import write_json
 
 from rlv_igc.vehicle.constraints import path_constraints
 from rlv_igc.dynamics.translational import open_loop_glide
-from rlv_igc.figures import styled
+from rlv_igc.figures import _legend_below, styled
 
 __all__ = ["aero_data", "limits_data", "glide_data", "draw_aero", "draw_glide", "write_model",
            "effector_authority_data", "draw_effector_authority"]
@@ -257,11 +257,7 @@ def draw_effector_authority(data):
     ax[1].set_ylabel(r"reach (rad/s$^2$, nominal $I$)")
     ax[1].set_title(f"(b) reach at Mach {data['mach'][k]:g}, {data['qbar']:g} lbf/ft$^2$",
                     loc="left", fontsize=9)
-    entries = {}                     # one legend below both panels, at the style's size
-    for x in ax:
-        for h, lab in zip(*x.get_legend_handles_labels()):
-            entries.setdefault(lab, h)
-    fig.legend(list(entries.values()), list(entries), loc="outside lower center", ncol=4)
+    _legend_below(fig, ax, ncol=4)
     for x in ax:
         x.grid(True, alpha=0.3)
     return fig

@@ -238,13 +238,15 @@ class WarmNewton:
         up = ~eq & (lam_g0 > self.active_tol) & (lam_g0 > ubg - g0)
         active = eq | lo | up
         b = np.where(up, ubg, lbg)
-        self._w[:] = np.where(fixed, bound, x0)
         w, lam = self._w, self._lam
+        stale = bool(np.any(w[fixed] != bound[fixed]))   # the evaluation is at x0 until projected
+        w[fixed] = bound[fixed]
         lam[:] = np.where(active, lam_g0, 0.0)
         jr, jcol = self._j_rows, self._j_cols
         tol, kkt, changes, factored = self.tol, np.inf, 0, False
         for it in range(self.max_iter + 1):
-            self._eval_first()
+            if it > 0 or stale:
+                self._eval_first()
             gf, g, jnz = self._gf, self._g, self._jnz
             rd = gf + np.bincount(jcol, jnz * lam[jr], minlength=n)    # grad f + J^T lambda
             lam_x = np.where(fixed, -rd, 0.0)                          # the bounds' multipliers

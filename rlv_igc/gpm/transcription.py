@@ -164,8 +164,9 @@ WARM_OPTIONS = {
     "ipopt.mu_init": 1e-6,
     "ipopt.mu_strategy": "adaptive",
 }
-#: solvers of :meth:`GaussPseudospectral.solve` (``method``)
-METHODS = ("ipopt", "newton")
+#: solvers of :meth:`GaussPseudospectral.solve` (``method``; the on-line
+#: guidance's ``resolver``, its default first: ``rlv_igc.simulation.RESOLVERS``)
+METHODS = ("newton", "ipopt")
 #: IPOPT return statuses counted as converged.
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 #: statuses after which IPOPT's iteration counter is meaningless (no iterations ran)

@@ -17,6 +17,7 @@ import numpy as np
 from rlv_igc.control.gains import PRESETS
 from rlv_igc.dynamics.control_oriented import paper_disturbance
 from rlv_igc.errors import DimensionError, DomainError, InputTypeError, NonFiniteError, check_real
+from rlv_igc.gpm import METHODS
 from rlv_igc.vehicle import Vehicle
 from rlv_igc.paper import DISTURBANCE_AMPLITUDE, DISTURBANCE_HALF_PERIODS, GUIDANCE_FIRST_UPDATE, T_SAMPLE
 
@@ -69,8 +70,8 @@ CLOCKS = ("fixed", "measured")
 #: :mod:`rlv_igc.guidance.terminal` down to the h_f crossing (beyond the paper).
 TERMINAL_MODES = ("hold", "feedback")
 #: how the on-line warm re-solves are solved (:class:`rlv_igc.guidance.OnlineGuidance`'s
-#: ``resolver``): IPOPT, or the active-set Newton re-solve with IPOPT behind it
-RESOLVERS = ("newton", "ipopt")
+#: ``resolver``): the active-set Newton re-solve with IPOPT behind it, or IPOPT
+RESOLVERS = METHODS
 
 
 def _vec3(name, v):
@@ -486,7 +487,7 @@ class Case:
     path_protection: bool = True
     terminal: str = "feedback"
     truth_change: tuple = None
-    resolver: str = "newton"
+    resolver: str = RESOLVERS[0]
     density_uncertainty: float = DENSITY_UNCERTAINTY
 
     def __post_init__(self):
