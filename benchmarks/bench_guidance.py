@@ -182,12 +182,13 @@ def main(quick=False):
           f"bookkeeping; outside IPOPT (guess interpolation, Solution with costates and "
           f"Hamiltonian) {100 * (wall_resolve - tot) / wall_resolve:.1f} % of the re-solve wall time")
 
-    print("\n== knobs (warm re-solves along the trajectory, configurations interleaved) ==")
+    print("\n== knobs of IPOPT alone, and the Newton re-solve (warm re-solves along the "
+          "trajectory, configurations interleaved) ==")
     # Round robin over the configurations at every state, so that load from
     # other processes on the 2 cores hits all of them alike.
     knobs = {
-        f"default: mesh {G.ONLINE_MESH}, exact Hessian": {},
-        "resolver newton (active set)": dict(resolver="newton"),
+        f"IPOPT alone: mesh {G.ONLINE_MESH}, exact Hessian": {},
+        "resolver newton (the package's default)": dict(resolver="newton"),
         "mesh (6, 4)": dict(mesh=gpm.Mesh.uniform(6, 4)),
         "mesh (10, 5)": dict(mesh=gpm.Mesh.uniform(10, 5)),
         "mesh (16, 5)": dict(mesh=gpm.Mesh.uniform(16, 5)),
@@ -204,7 +205,8 @@ def main(quick=False):
     }
     ogs, recs, plan0 = {}, {}, {}
     for name, kw in knobs.items():
-        ogs[name] = G.OnlineGuidance(v, ref, **{"mesh": mesh, **kw})
+        # the IPOPT knobs act on IPOPT alone (the Newton re-solve would take most solves)
+        ogs[name] = G.OnlineGuidance(v, ref, **{"mesh": mesh, "resolver": "ipopt", **kw})
         recs[name] = []
         plan0[name] = (ogs[name].last.tf, ogs[name].last.xf[2])
     for tk in np.arange(dt * 2, ref.tf - 6.0 * dt, dt * 2):

@@ -31,7 +31,7 @@ k``) run on every k-th one; their rows say on how many.
 
 Methods
 -------
-``ipopt-warm``: today's multiplier warm start (``WARM_OPTIONS``);
+``ipopt-warm``: IPOPT's multiplier warm start (``WARM_OPTIONS``; alone, the re-solve before the Newton one);
 ``ipopt-probing``: the same + ``mu_oracle probing``; ``newton``: the
 active-set Newton re-solve of :mod:`rlv_igc.gpm.newton` with the warm IPOPT
 where it does not converge (``method="newton"``); ``sqp-<qp>``: casadi
@@ -112,7 +112,9 @@ class _Recorder:
 
 def record_flight(name, t_final=None):
     """Fly the named flight; return (its History, the guidance, the recorded re-solves)."""
-    case = named_flight_case(name)
+    # flown by IPOPT alone: the recorded references are IPOPT's converged
+    # solutions, against which every method's agreement is measured
+    case = named_flight_case(name).replace(resolver="ipopt")
     if t_final is not None:
         case = case.replace(t_final=t_final)
     rec = _Recorder()
@@ -455,7 +457,7 @@ def build_methods(og, slow_every, meshes=((6, 5), (8, 4), (6, 4))):
     cold = tr._solver_for(False)
     probing = ca.nlpsol("gpm_warm_probing", "ipopt", tr._nlp, {
         **tr._derivatives, **tr.warm_options, "ipopt.mu_oracle": "probing"})
-    ms = [Method("ipopt-warm (today)", tr, warm, cold=cold),
+    ms = [Method("ipopt-warm", tr, warm, cold=cold),
           Method("ipopt-warm + mu_oracle probing", tr, probing, cold=cold),
           Method("newton (active set; IPOPT where it fails)", tr, NewtonThenIpopt(tr, warm),
                  cold=cold)]
