@@ -35,7 +35,7 @@ PACKAGE_ROOT = Path(__file__).resolve().parent
 
 #: Rank of each top-level unit of the package (lower = more basic).
 RANK = {
-    "errors": 0, "layers": 0, "backend": 0.1, "machine": 0.1, "paper": 0.1, "outputs": 0.1, "metrics": 0.2,
+    "errors": 0, "layers": 0, "backend": 0.1, "compiler": 0.1, "machine": 0.1, "paper": 0.1, "outputs": 0.1, "metrics": 0.2,
     "vehicle": 1, "gpm": 1,
     "dynamics": 2,
     "guidance": 3, "control": 3, "allocation": 3, "navigation": 3,

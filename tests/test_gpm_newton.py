@@ -184,3 +184,61 @@ def test_campaigns_record_the_resolver_and_old_stores_replay_by_ipopt():
     assert CampaignSpec.from_settings(json.loads(stored.read_text())).resolver == "ipopt"
     with pytest.raises(DomainError, match="resolver must be one of"):
         CampaignSpec(4, resolver="fast")
+
+
+@pytest.mark.skipif(not __import__("rlv_igc.compiler").compiler.compiler_available(),
+                    reason="no C compiler")
+def test_compiled_derivatives_give_the_virtual_machines_numbers(reentry):
+    """The generated-C derivatives (the default with a compiler) and casadi's
+    virtual machine take the same Newton decisions to the same point on the
+    reentry re-solves (IEEE arithmetic, no fast-math: equal to 1e-12 relative,
+    measured bit-equal)."""
+    ref, _, newton = reentry
+    tr = newton.transcription
+    compiled, vm = WarmNewton(tr), WarmNewton(tr, compiled=False)
+    assert compiled.compiled and not vm.compiled
+    lbw, lbg, ubw, ubg = tr._default_bounds
+    for tk in (30.0, 200.0):
+        xk = ref.interpolate([tk])[0][:, 0]
+        sol = newton.resolve(tk, xk)
+        w0, lam_g, lam_x = sol.nlp["w"], sol.nlp["lam_g"], sol.nlp["lam_x"]
+        p = np.array(sol.p, dtype=float)
+        a = compiled.solve(p, w0 * (1 + 1e-6), lam_g, lam_x, lbw, lbg, ubw, ubg)
+        b = vm.solve(p, w0 * (1 + 1e-6), lam_g, lam_x, lbw, lbg, ubw, ubg)
+        assert (a["status"], a["iterations"]) == (b["status"], b["iterations"])
+        assert a["success"], a["status"]
+        np.testing.assert_allclose(a["x"], b["x"], rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(a["lam_g"], b["lam_g"], rtol=1e-10, atol=1e-12)
+
+
+def test_compiled_true_without_a_compiler_says_so(brach, monkeypatch, tmp_path):
+    """``compiled=True`` needs a compiler: a RuntimeError naming it; the default
+    falls back to the virtual machine."""
+    tr, _ = brach
+    monkeypatch.setenv("PATH", str(tmp_path))
+    monkeypatch.delenv("CC", raising=False)
+    monkeypatch.setenv("RLV_IGC_CACHE", str(tmp_path / "cache"))
+    with pytest.raises(RuntimeError, match="no C compiler"):
+        WarmNewton(tr, compiled=True)
+    assert WarmNewton(tr).compiled is False
+
+
+def test_the_symmetric_product_kernel_equals_scipys():
+    """The numba K x of the refinement against the readable sparse reference."""
+    import scipy.sparse as sp
+    from rlv_igc.gpm._kernels import symmetric_product
+    rng = np.random.default_rng(7)
+    a = sp.random(60, 60, density=0.1, random_state=7, format="csc")
+    ku = sp.triu(a + a.T + sp.identity(60), format="coo")
+    x, y = rng.normal(size=60), np.empty(60)
+    symmetric_product(ku.row.astype(np.int64), ku.col.astype(np.int64), ku.data, x, y)
+    ref = ku @ x + ku.T @ x - ku.diagonal() * x
+    np.testing.assert_allclose(y, ref, rtol=1e-13, atol=1e-13)
+
+
+def test_importing_gpm_does_not_import_numba():
+    import subprocess
+    import sys
+    out = subprocess.run([sys.executable, "-c", "import sys, rlv_igc.gpm; print('numba' in sys.modules)"],
+                         capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

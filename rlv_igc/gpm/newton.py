@@ -47,8 +47,10 @@ failure with a named status, and the caller solves with IPOPT instead
 the Newton step never replaces a converged solve by a guess.
 
 The Newton iterates are the NLP's own derivatives (the transcription's
-exact ``jac_g`` and ``hess_lag``, evaluated by casadi's virtual machine),
-so a converged Newton result and IPOPT's converged result are the same
+exact ``jac_g`` and ``hess_lag``), generated as C by casadi and compiled
+once per NLP into the cache of :mod:`rlv_igc.compiler` (2-3 s; 9-20x
+faster to evaluate than casadi's virtual machine, which is the fallback
+without a C compiler and gives the same numbers), so a converged Newton result and IPOPT's converged result are the same
 KKT point up to the solvers' tolerances (``tests/test_gpm_newton.py``).
 
 Measured (``benchmarks/RESULTS_resolve_methods.md``, AMD EPYC, 2 cores at
@@ -58,12 +60,15 @@ deg of IPOPT's over the next guidance period; Case 1 and Case 2 and eight
 paired campaign draws fly to the same outcomes, 0.72x the core-seconds.
 """
 
+import hashlib
+import re
 import time
 
 import casadi as ca
 import numpy as np
 import scipy.sparse as sp
 
+from rlv_igc.compiler import compile_library, compiler_available
 from rlv_igc.errors import DomainError
 
 __all__ = ["WarmNewton", "NewtonResult", "NEWTON_STATUS", "NEWTON_FAILURES"]
@@ -86,6 +91,11 @@ REGULARIZATION = 1e-6
 REFINEMENT_STEPS = 2
 #: working-set updates (drop wrong-sign, add violated inequalities) before giving up
 MAX_SET_CHANGES = 1
+#: compiler flags of the generated derivatives (no fast-math: IEEE arithmetic, the
+#: same values as casadi's virtual machine)
+NEWTON_CFLAGS = ("-O2", "-fPIC", "-shared")
+#: version of the generated derivative code (hashed into its library's name)
+NEWTON_GENERATOR = "newton-1"
 
 
 class NewtonResult(dict):
@@ -103,15 +113,21 @@ class WarmNewton:
     tol, max_iter, active_tol, regularization : float, int, float, float, optional
         See :data:`NEWTON_TOL`, :data:`NEWTON_MAX_ITER`, :data:`ACTIVE_TOL`,
         :data:`REGULARIZATION`.
+    compiled : bool or None, optional
+        Evaluate the derivatives from generated C (True), by casadi's virtual
+        machine (False), or from C when a compiler is available and works
+        (None, the default). The attribute ``compiled`` says which.
 
     Raises
     ------
     DomainError
         The transcription has no exact derivative functions (``graph="MX"``).
+    RuntimeError
+        ``compiled=True`` without a C compiler, or the compiler failed.
     """
 
     def __init__(self, transcription, *, tol=NEWTON_TOL, max_iter=NEWTON_MAX_ITER,
-                 active_tol=ACTIVE_TOL, regularization=REGULARIZATION):
+                 active_tol=ACTIVE_TOL, regularization=REGULARIZATION, compiled=None):
         d = transcription._derivatives
         if not d:
             raise DomainError("WarmNewton needs the transcription's exact derivatives "
@@ -126,6 +142,15 @@ class WarmNewton:
         hess = d["hess_lag"](w, p, 1.0, lam)            # upper triangle
         self._first = ca.Function("newton_first", [w, p], [f, gf, g, jac])
         self._hess = ca.Function("newton_hess", [w, p, lam], [hess])
+        # True if the derivatives are evaluated from compiled C; seconds spent compiling
+        self.compiled, self.compile_seconds = False, 0.0
+        if compiled or (compiled is None and compiler_available()):
+            try:
+                self._first, self._hess, self.compile_seconds = _compile(self._first, self._hess)
+                self.compiled = True
+            except RuntimeError:
+                if compiled:
+                    raise                     # asked for C: say why there is none
         self.n, self.m = n, m
         jc, jr = (np.array(a) for a in jac.sparsity().get_ccs())   # colptr, rows
         hc, hr = (np.array(a) for a in hess.sparsity().get_ccs())
@@ -144,11 +169,12 @@ class WarmNewton:
         self._pos_j = np.searchsorted(uniq, keys[hr.size + n + m:])
         u_cols, u_rows = uniq // (n + m), uniq % (n + m)
         indptr = np.concatenate(([0], np.cumsum(np.bincount(u_cols, minlength=n + m))))
-        self._k_rows, self._k_cols = u_rows, u_cols
-        self._k_offdiag = u_rows != u_cols
+        self._k_rows, self._k_cols = u_rows.astype(np.int64), u_cols.astype(np.int64)
         self._k = sp.csc_matrix((np.zeros(uniq.size), u_rows.astype(np.int32),
                                  indptr.astype(np.int32)), shape=(n + m,) * 2)
         self._ldl = None
+        from rlv_igc.gpm._kernels import symmetric_product   # numba, on first use
+        self._product = symmetric_product
         # zero-copy evaluation: casadi writes the nonzeros into these arrays
         self._w, self._p = np.zeros(n), np.zeros(transcription.problem.n_p)
         self._lam = np.zeros(m)
@@ -175,9 +201,8 @@ class WarmNewton:
 
     def _symmetric_product(self, data, x):
         """K x for the symmetric K whose upper triangle has values ``data`` on the pattern."""
-        r, c, off = self._k_rows, self._k_cols, self._k_offdiag
-        y = np.bincount(r, data * x[c], minlength=x.size)
-        y += np.bincount(c[off], data[off] * x[r[off]], minlength=x.size)
+        y = np.empty(x.size)
+        self._product(self._k_rows, self._k_cols, data, x, y)
         return y
 
     def _factor(self, k):
@@ -311,6 +336,23 @@ class WarmNewton:
         return NewtonResult(success=True, status=NEWTON_STATUS, iterations=it, kkt=float(kkt),
                             x=w.copy(), f=float(self._f[0]), g=g.copy(), lam_g=lam.copy(),
                             lam_x=lam_x, set_changes=changes)
+
+
+def _compile(*functions):
+    """The functions generated as C, compiled once (cached), loaded: (functions..., seconds).
+
+    The exported names carry the source's hash (``newton_first_<hash>``), so the
+    libraries of two NLPs loaded in one process never share a symbol."""
+    cg = ca.CodeGenerator("rlv_newton.c", {"with_header": False, "casadi_real": "double"})
+    for f in functions:
+        cg.add(f)
+    source = cg.dump()
+    key = hashlib.sha256(source.encode()).hexdigest()[:16]
+    names = [f.name() for f in functions]
+    source = re.sub(r"\b(" + "|".join(map(re.escape, names)) + r")(?=\b|_)", rf"\1_{key}", source)
+    so, seconds = compile_library(source, prefix="rlv_newton", tag=NEWTON_GENERATOR,
+                                  flags=NEWTON_CFLAGS, what="the Newton re-solve's derivatives")
+    return (*(ca.external(f"{n}_{key}", str(so)) for n in names), seconds)
 
 
 def _buffered(function, args, results):

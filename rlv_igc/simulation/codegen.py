@@ -67,13 +67,8 @@ import ctypes
 import dataclasses
 import hashlib
 import math
-import os
-import shutil
-import subprocess
 import sys
-import tempfile
 import threading
-import time
 from pathlib import Path
 
 import casadi as ca
@@ -83,6 +78,8 @@ from rlv_igc.vehicle import MomentModel, PerturbedAtmosphere, ScaledAero
 from rlv_igc.vehicle.constraints import dynamic_pressure, heat_rate, normal_load
 from rlv_igc.dynamics.actuators import N_ACT_PARAMS, N_ACT_STATE, actuator_step
 from rlv_igc.dynamics.six_dof import six_dof_rhs
+from rlv_igc.compiler import cache_dir, compiler_available, find_compiler
+from rlv_igc.compiler import compile_library as _compile
 from rlv_igc.errors import DimensionError, DomainError, NonFiniteError, SingularityError
 from rlv_igc.paper import DISTURBANCE_AMPLITUDE, DISTURBANCE_HALF_PERIODS, T_SAMPLE
 
@@ -522,40 +519,11 @@ def _names(functions):
     return FUNCTIONS + tuple(n for n in JET_FUNCTIONS if n in functions)
 
 
-def cache_dir():
-    """Per-user cache of compiled libraries (created if needed).
-
-    ``$RLV_IGC_CACHE`` if set, else ``$XDG_CACHE_HOME/rlv_igc/codegen``,
-    else ``~/.cache/rlv_igc/codegen``.
-
-    Returns
-    -------
-    pathlib.Path
-    """
-    env = os.environ.get("RLV_IGC_CACHE")
-    if env:
-        d = Path(env)
-    else:
-        base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-        d = base / "rlv_igc" / "codegen"
-    d.mkdir(parents=True, exist_ok=True)
-    return d
-
-
-def compiler_available(cc=None):
-    """True if a C compiler (``$CC``, else ``cc``/``gcc``) is on the PATH."""
-    return _find_cc(cc) is not None
-
-
-def _find_cc(cc=None):
-    for cand in ([cc] if cc else []) + [os.environ.get("CC"), "cc", "gcc"]:
-        if cand and shutil.which(cand):
-            return cand
-    return None
-
-
 def compile_library(source, cc=None, flags=CFLAGS, verbose=True):
-    """Compile C source into a shared library in :func:`cache_dir`, once.
+    """Compile the truth model's C source into a shared library in :func:`cache_dir`, once.
+
+    :func:`rlv_igc.compiler.compile_library` under this generator's name and
+    :data:`GENERATOR_VERSION`.
 
     Parameters
     ----------
@@ -581,32 +549,8 @@ def compile_library(source, cc=None, flags=CFLAGS, verbose=True):
     RuntimeError
         No compiler, or the compiler failed (its stderr is in the message).
     """
-    cc = _find_cc(cc)
-    if cc is None:
-        raise RuntimeError("no C compiler found (set $CC or install gcc)")
-    key = hashlib.sha256((f"v{GENERATOR_VERSION} " + " ".join([cc, *flags]) + "\n" + source).encode()).hexdigest()[:24]
-    d = cache_dir()
-    so = d / f"{_PREFIX}_v{GENERATOR_VERSION}_{key}.so"
-    if so.exists():
-        return so, 0.0
-    if verbose:
-        print(f"rlv_igc.simulation.codegen: compiling the truth model ({len(source) // 1024} kB of C) into {so} ...",
-              file=sys.stderr, flush=True)
-    t0 = time.perf_counter()
-    with tempfile.TemporaryDirectory(dir=d) as tmp:
-        c_file = Path(tmp) / f"{_PREFIX}_{key}.c"
-        c_file.write_text(source)
-        tmp_so = Path(tmp) / so.name
-        proc = subprocess.run([cc, *flags, str(c_file), "-o", str(tmp_so), "-lm"],
-                              capture_output=True, text=True)
-        if proc.returncode != 0:
-            raise RuntimeError(f"C compiler {cc} failed ({proc.returncode}):\n{proc.stderr[-4000:]}")
-        shutil.copy(c_file, d / c_file.name)        # kept beside the library for inspection
-        os.replace(tmp_so, so)                        # atomic: concurrent builds are safe
-    seconds = time.perf_counter() - t0
-    if verbose:
-        print(f"rlv_igc.simulation.codegen: compiled in {seconds:.2f} s", file=sys.stderr, flush=True)
-    return so, seconds
+    return _compile(source, prefix=f"{_PREFIX}_v{GENERATOR_VERSION}", tag=f"v{GENERATOR_VERSION}",
+                    flags=flags, cc=cc, verbose=verbose, what="the truth model")
 
 
 def _vec(name, a, n):
@@ -769,7 +713,7 @@ def truth_model(nominal, truth=None, dt=T_SAMPLE, compile=True, cc=None, verbose
     truth = nominal if truth is None else truth
     n = _harmonics(truth.atmosphere, n_harmonics)
     do_compile = bool(compile) and compiler_available(cc)
-    key = _model_key(nominal, truth, dt, n, do_compile, _find_cc(cc) if do_compile else None)
+    key = _model_key(nominal, truth, dt, n, do_compile, find_compiler(cc) if do_compile else None)
     with _MODELS_LOCK:
         if key is not None and key in _MODELS:
             return _MODELS[key]

@@ -36,6 +36,7 @@ before it is flown (:meth:`Sensing.x_error`), so the attitude loop inside
 it sees the same navigated state as the sensing afterwards.
 """
 
+import functools
 import inspect
 
 import numpy as np
@@ -49,8 +50,25 @@ __all__ = ["Sensing", "accepts_aero_scales"]
 def accepts_aero_scales(guidance):
     """Whether ``guidance.resolve`` takes the ``lift_scale`` and ``drag_scale`` keywords."""
     try:
-        params = inspect.signature(guidance.resolve).parameters
-    except (TypeError, ValueError, AttributeError):
+        return _takes_scales(getattr(guidance, "resolve").__func__)
+    except AttributeError:                 # not a bound method: a function or other callable
+        pass
+    try:
+        return _takes_scales(guidance.resolve)
+    except (TypeError, AttributeError):    # unhashable: not cached
+        return _signature_takes_scales(getattr(guidance, "resolve", None))
+
+
+@functools.lru_cache(maxsize=64)
+def _takes_scales(function):
+    """:func:`_signature_takes_scales`, once per function (read at every guidance step)."""
+    return _signature_takes_scales(function)
+
+
+def _signature_takes_scales(function):
+    try:
+        params = inspect.signature(function).parameters
+    except (TypeError, ValueError):
         return False
     return "lift_scale" in params and "drag_scale" in params
 
