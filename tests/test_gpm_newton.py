@@ -242,3 +242,13 @@ def test_importing_gpm_does_not_import_numba():
     out = subprocess.run([sys.executable, "-c", "import sys, rlv_igc.gpm; print('numba' in sys.modules)"],
                          capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_priming_builds_the_resolver_before_the_first_timed_re_solve(reentry):
+    """The Newton re-solver (its compiled derivatives: seconds on a cold cache) is
+    built while the guidance is constructed, not inside the first timed re-solve."""
+    _, ipopt, newton = reentry
+    assert newton.transcription._newton_solver is not None
+    assert ipopt.transcription._newton_solver is None
+    with pytest.raises(UnknownNameError, match="method must be one of"):
+        newton.transcription.prepare("sqp")

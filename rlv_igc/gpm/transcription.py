@@ -624,6 +624,24 @@ class GaussPseudospectral:
         lam_x[2 + nx * m.n_points:] = density(lx[2 + nx * om.n_points:], nu)
         return lam_x, lam_g
 
+    def prepare(self, method="newton"):
+        """Build the solver of ``method`` now, so that no timed solve pays for it.
+
+        The Newton re-solver generates and compiles its derivatives (2-3 s
+        on a machine whose cache does not hold them yet, ~0.1 s after); IPOPT's
+        instances are built with the transcription. The time is added to
+        :attr:`build_time`.
+
+        Raises
+        ------
+        UnknownNameError
+            ``method`` is not one of :data:`METHODS`.
+        """
+        if method not in METHODS:
+            raise UnknownNameError(f"method must be one of {METHODS}; found {method!r}")
+        if method == "newton":
+            self._newton()
+
     def _newton(self):
         """The active-set Newton re-solver of this NLP (built on first use)."""
         if self._newton_solver is None:

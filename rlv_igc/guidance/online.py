@@ -63,7 +63,8 @@ class OnlineGuidance:
     prime : bool, optional
         Solve once from ``reference`` at its own initial point while
         constructing, so that both IPOPT instances (cold and multiplier
-        warm start) exist before the first timed re-solve and :attr:`last`
+        warm start) and the ``resolver``'s solver exist before the first
+        timed re-solve and :attr:`last`
         is a solution of this NLP (default True; the priming solves have
         the same budget).
     resolver : {"newton", "ipopt"}, optional
@@ -124,6 +125,7 @@ class OnlineGuidance:
         self.last = reference
         self.history = []
         if prime:
+            self.transcription.prepare(resolver)     # the Newton re-solver compiles here, untimed
             p = parameter_vector(reference.t0, reference.x0, self.taem, *reference.p[SCALE_SLICE])
             sol = self.transcription.solve(p=p, guess=reference)
             if sol.success:
