@@ -50,14 +50,16 @@ The Newton iterates are the NLP's own derivatives (the transcription's
 exact ``jac_g`` and ``hess_lag``), generated as C by casadi and compiled
 once per NLP into the cache of :mod:`rlv_igc.compiler` (2-3 s; 9-20x
 faster to evaluate than casadi's virtual machine, which is the fallback
-without a C compiler and gives the same numbers), so a converged Newton result and IPOPT's converged result are the same
-KKT point up to the solvers' tolerances (``tests/test_gpm_newton.py``).
+without a C compiler and gives the same numbers), so a converged
+Newton result and IPOPT's converged result are the same KKT point up to
+the solvers' tolerances (``tests/test_gpm_newton.py``).
 
-Measured (``benchmarks/RESULTS_resolve_methods.md``, AMD EPYC, 2 cores at
-load ~5): on the 706 re-solves of ``case1/+0.3``, 678 converged by Newton,
-CPU median 10.3 ms against IPOPT's 22.4 ms, commanded attitude within 9e-5
+Measured (``benchmarks/RESULTS_resolve_methods.md``, AMD EPYC, 2 cores):
+on the 706 re-solves of ``case1/+0.3``, 678 converged by Newton, median
+5.2 ms against IPOPT's 22.0 ms on a quiet machine (9.0 ms with the
+derivatives in casadi's virtual machine), commanded attitude within 9e-5
 deg of IPOPT's over the next guidance period; Case 1 and Case 2 and eight
-paired campaign draws fly to the same outcomes, 0.72x the core-seconds.
+paired campaign draws fly to the same outcomes.
 """
 
 import hashlib
