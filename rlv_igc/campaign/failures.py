@@ -76,7 +76,8 @@ FAILURE_TIME = 100.0
 #: failure case): the time of the peak dynamic pressure, 392.06 psf, of the reference flight
 #: ``case3/none`` on :func:`rlv_igc.vehicle.realistic_vehicle` with Sect. 4's options (no
 #: path protection, no density allowance; run 0 of the ``case3-realistic`` store), on its
-#: 0.1 s records (tests/test_case3_realistic.py flies it again; the stores
+#: 0.1 s records (tests/test_case3_realistic.py flies it again: the peak is flat to 1e-6
+#: over about a second, so the record holding the maximum moves with rounding; the stores
 #: ``case3-realistic-peakq`` and ``case3-realistic-peakq-stuck`` fail there). With the
 #: campaign defaults (limiter on, 10 % density allowance) the same flight peaks at
 #: 352.86 psf at 153.4 s.
