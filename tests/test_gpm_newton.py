@@ -245,10 +245,14 @@ def test_importing_gpm_does_not_import_numba():
 
 
 def test_priming_builds_the_resolver_before_the_first_timed_re_solve(reentry):
-    """The Newton re-solver (its compiled derivatives: seconds on a cold cache) is
-    built while the guidance is constructed, not inside the first timed re-solve."""
+    """The Newton re-solver (its compiled derivatives: seconds on a cold cache; its
+    numba kernel: ~0.4 s at the first call) is built while the guidance is
+    constructed, not inside the first timed re-solve (bench_guidance's slowest
+    warm re-solve was the first one, 1,020 ms, before)."""
+    from rlv_igc.gpm._kernels import symmetric_product
     _, ipopt, newton = reentry
     assert newton.transcription._newton_solver is not None
     assert ipopt.transcription._newton_solver is None
+    assert symmetric_product.signatures           # the numba kernel compiled (or loaded) too
     with pytest.raises(UnknownNameError, match="method must be one of"):
         newton.transcription.prepare("sqp")

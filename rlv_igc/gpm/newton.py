@@ -177,6 +177,9 @@ class WarmNewton:
         self._ldl = None
         from rlv_igc.gpm._kernels import symmetric_product   # numba, on first use
         self._product = symmetric_product
+        one = np.ones(1)
+        symmetric_product(np.zeros(1, np.int64), np.zeros(1, np.int64), one, one, np.empty(1))
+        # (called once here: numba compiles or loads it now, not in the first timed re-solve)
         # zero-copy evaluation: casadi writes the nonzeros into these arrays
         self._w, self._p = np.zeros(n), np.zeros(transcription.problem.n_p)
         self._lam = np.zeros(m)
