@@ -486,6 +486,8 @@ glue("tail_n_above_1", str(tails["load_factor"]["exceed"][1.0]["k"]), display=Fa
 glue("tail_p_above_1", _p(tails["load_factor"]["exceed"][1.0]), display=False)
 glue("tail_n_worst", f"{tails['load_factor']['max']:.4f}", display=False)
 glue("tail_q_worst", f"{tails['heat_rate']['max']:.4f}", display=False)
+glue("tail_q_above_1", _p(tails["heat_rate"]["exceed"][1.0]), display=False)
+glue("tail_n_above_101", _p(tails["load_factor"]["exceed"][1.01]), display=False)
 glue("tail_v_worst", f"{3.0 * tails['V_ftps']['max']:.3f}", display=False)
 glue("tail_g_worst", f"{0.1 * tails['gamma_deg']['max']:.4f}", display=False)
 tf = frob.tail_figure(TAIL_ROWS)
@@ -502,8 +504,12 @@ plt.close(tf["figure"])
 # claimed from this store. The load factor, which the limiter holds at its
 # limit, is the one quantity that ends above 1 in a sizeable fraction of
 # the runs ({glue:text}`tail_p_above_1`), at most
-# {glue:text}`tail_n_worst` × its limit; the heat rate reaches at most
-# {glue:text}`tail_q_worst` × its limit. The errors at the $h_f$ crossing
+# {glue:text}`tail_n_worst` × its limit (above 1.01:
+# {glue:text}`tail_n_above_101`); the heat rate reaches at most
+# {glue:text}`tail_q_worst` × its limit (above it:
+# {glue:text}`tail_q_above_1`). These are the rare flights two hundred
+# runs did not show: the limiter and the allowance hold the limits to
+# about 1 %, not exactly. The errors at the $h_f$ crossing
 # stay far inside (35): at most {glue:text}`tail_v_worst` ft/s and
 # {glue:text}`tail_g_worst`°. {numref}`fig-robust-tails` draws the whole
 # exceedance curves.
