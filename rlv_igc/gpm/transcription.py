@@ -175,6 +175,11 @@ _EXCEPTION_STATUSES = ("Unrecoverable_Exception", "Invalid_Option", "Invalid_Pro
                        "Not_Enough_Degrees_Of_Freedom")
 
 
+def _check_method(method):
+    if method not in METHODS:
+        raise UnknownNameError(f"method must be one of {METHODS}; found {method!r}")
+
+
 class GaussPseudospectral:
     """The GPM NLP of a problem on a fixed mesh, built once, solved many times.
 
@@ -508,8 +513,7 @@ class GaussPseudospectral:
         UnknownNameError
             ``method`` is not one of :data:`METHODS`.
         """
-        if method not in METHODS:
-            raise UnknownNameError(f"method must be one of {METHODS}; found {method!r}")
+        _check_method(method)
         pr = self.problem
         if p is None and pr.n_p:
             raise DimensionError(f"p must have shape ({pr.n_p},); found None")
@@ -637,8 +641,7 @@ class GaussPseudospectral:
         UnknownNameError
             ``method`` is not one of :data:`METHODS`.
         """
-        if method not in METHODS:
-            raise UnknownNameError(f"method must be one of {METHODS}; found {method!r}")
+        _check_method(method)
         if method == "newton":
             self._newton()
 

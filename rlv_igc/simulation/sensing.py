@@ -49,23 +49,17 @@ __all__ = ["Sensing", "accepts_aero_scales"]
 
 def accepts_aero_scales(guidance):
     """Whether ``guidance.resolve`` takes the ``lift_scale`` and ``drag_scale`` keywords."""
+    resolve = getattr(guidance, "resolve", None)
+    resolve = getattr(resolve, "__func__", resolve)      # a bound method: its function
     try:
-        return _takes_scales(getattr(guidance, "resolve").__func__)
-    except AttributeError:                 # not a bound method: a function or other callable
-        pass
-    try:
-        return _takes_scales(guidance.resolve)
-    except (TypeError, AttributeError):    # unhashable: not cached
-        return _signature_takes_scales(getattr(guidance, "resolve", None))
+        return _takes_scales(resolve)
+    except TypeError:                                     # unhashable: read it uncached
+        return _takes_scales.__wrapped__(resolve)
 
 
 @functools.lru_cache(maxsize=64)
 def _takes_scales(function):
-    """:func:`_signature_takes_scales`, once per function (read at every guidance step)."""
-    return _signature_takes_scales(function)
-
-
-def _signature_takes_scales(function):
+    """Read once per function (the flight software asks at every guidance step)."""
     try:
         params = inspect.signature(function).parameters
     except (TypeError, ValueError):
