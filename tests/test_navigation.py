@@ -49,6 +49,19 @@ def _corner(vehicle, **scales):
 
 
 # ------------------------------------------------------------------ specific force
+def test_specific_force_is_the_wind_force_rotated_to_body_axes(vehicle):
+    # the written-out rotation against C_wb^T f_w with wind_from_body (the readable form)
+    from rlv_igc.dynamics.specific_force import wind_from_body
+    from rlv_igc.vehicle.constraints import lift_drag
+
+    x = _states(50, rng=True)
+    x[:, 7] += 0.02
+    L, D = lift_drag(x[:, 0], x[:, 3], x[:, 6], vehicle)
+    f_w = np.stack([-D, np.zeros_like(D), -L], axis=1) / vehicle.mass
+    ref = np.einsum("nji,nj->ni", wind_from_body(x[:, 6], x[:, 7]), f_w)
+    np.testing.assert_allclose(aerodynamic_specific_force(x, vehicle), ref, rtol=1e-14, atol=1e-12)
+
+
 def test_specific_force_is_the_load_factor_and_inverts_at_any_sideslip(vehicle):
     x = _states(50, rng=True)
     f = aerodynamic_specific_force(x, vehicle)
@@ -312,6 +325,43 @@ def test_a_truth_jump_reaches_the_estimates(vehicle):
     s.sense(x, 2000)
     np.testing.assert_allclose(s.estimates[1999], 1.0, atol=1e-3)
     np.testing.assert_allclose(s.estimates[-1], [1.0, 1.2], rtol=1e-3)
+
+
+def test_the_lazy_estimator_equals_one_call_per_period(vehicle):
+    # Sensing measures every 0.1 s period and filters when an estimate is read: the same
+    # numbers, bit for bit, as filtering each period as it is sensed (the recursion is the same)
+    from rlv_igc.simulation.sensing import Sensing
+
+    case = flight_case(1, vehicle=vehicle, navigation_error=True, truth_vehicle=_corner(vehicle, CL=0.9, CD=1.1))
+    x = _states(400, rng=True)
+    lazy, eager = Sensing(case, 400), Sensing(case, 400)
+    for k in range(0, 400, 20):
+        lazy.sense(x[k:k + 20], k)
+        eager.sense(x[k:k + 20], k)
+        eager.flush()
+        if k == 200:                  # a re-plan reads the estimates midway
+            assert lazy._pending
+            np.testing.assert_array_equal(lazy.estimates[:220], eager.estimates[:220])
+            assert not lazy._pending
+    assert lazy._pending
+    np.testing.assert_array_equal(lazy.estimates, eager.estimates)
+    np.testing.assert_array_equal(lazy.sensed, eager.sensed)
+    np.testing.assert_array_equal(lazy.estimator.estimate, eager.estimator.estimate)
+    np.testing.assert_array_equal(lazy.load_factor_sensed, eager.load_factor_sensed)
+    assert lazy.estimator.estimate[1] > 1.05          # the truth's drag was sensed
+
+
+def test_the_lazy_estimator_filters_only_consecutive_samples(vehicle):
+    # a gap in the sample indices: what was measured before it is filtered first, then the rest
+    from rlv_igc.simulation.sensing import Sensing
+
+    s = Sensing(flight_case(1, vehicle=vehicle), 100)
+    x = _states(40)
+    s.sense(x[:20], 0)
+    s.sense(x[20:], 50)
+    assert len(s._pending) == 1 and s._pending[0][0] == 50
+    est = s.estimates
+    assert np.all(np.isfinite(est[:20])) and np.all(np.isnan(est[20:50])) and np.all(np.isfinite(est[50:70]))
 
 
 def test_the_attitude_loop_flies_the_navigated_attitude(vehicle):

@@ -19,7 +19,7 @@ using pseudospectral methods", Automatica 46(11), 1843-1851, 2010.
 import numpy as np
 
 from rlv_igc.errors import ConvergenceError, DomainError, NonFiniteError
-from rlv_igc.gpm.nodes import lg_interpolation_matrix
+from rlv_igc.gpm.nodes import _barycentric_matrix, _lg_support, lg_interpolation_matrix
 
 __all__ = ["Solution", "OUTSIDE_MODES"]
 
@@ -186,6 +186,37 @@ class Solution:
         >>> bool(abs(sol.interpolate([1.5], outside="clip")[0][0, 0] - sol.xf[0]) < 1e-9)
         True
         """
+        from rlv_igc.gpm._kernels import PAIRWISE_BLOCK, barycentric_matrix, locate   # numba, on first use
+
+        t = np.atleast_1d(np.asarray(t, dtype=float)).ravel()
+        if outside not in OUTSIDE_MODES:
+            raise ValueError(f"outside must be one of {OUTSIDE_MODES}; found {outside!r}")
+        seg, loc = np.empty(t.size, dtype=np.int64), np.empty(t.size)
+        tol = (_WINDOW_RTOL * max(abs(self.t0), abs(self.tf), self.tf - self.t0) if outside == "raise"
+               else -1.0)
+        if locate(t, self.t0, self.tf, self.mesh.breaks, tol, outside == "clip", seg, loc):
+            self._local(t, outside)                 # raises the error that names the bad times
+        x = np.empty((self.problem.n_x, t.size))
+        u = np.empty((self.problem.n_u, t.size))
+        # the reference's matrices (in numba, numpy's operations and order) and its products
+        # (numpy), segment by segment: the same numbers, bit for bit (a closed loop that re-plans
+        # carries a last-bit change of its plan into its path maxima)
+        if t.size and (seg == seg[0]).all():
+            groups = ((int(seg[0]), slice(None)),)          # one segment (most calls in flight)
+        else:
+            groups = ((int(s), seg == s) for s in np.unique(seg))
+        for s, sel in groups:
+            n = int(self.mesh.degrees[s])
+            i = int(self.mesh.start[s])
+            ls = loc[sel]
+            bm = barycentric_matrix if n < PAIRWISE_BLOCK else _barycentric_matrix
+            x[:, sel] = self.x[:, i:i + n + 1] @ bm(*_lg_support(n, "state"), ls).T
+            u[:, sel] = self.u[:, i + 1:i + n + 1] @ bm(*_lg_support(n, "lg"), ls).T
+        lb, ub = self.problem.u_bounds
+        return x, np.clip(u, lb[:, None], ub[:, None])
+
+    def _interpolate_reference(self, t, *, outside="raise"):
+        """:meth:`interpolate` by interpolation matrices (numpy): the readable reference of its kernel."""
         t, seg, loc = self._local(t, outside)
         x = np.empty((self.problem.n_x, t.size))
         u = np.empty((self.problem.n_u, t.size))

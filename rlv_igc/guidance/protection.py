@@ -178,7 +178,7 @@ def _nav(x_nav):
     if x.ndim != 1 or x.size < 6:
         raise DimensionError(f"x_nav must be the navigated state [h, lon, lat, V, gamma, chi, ...] "
                              f"(>= 6 entries); found shape {x.shape}")
-    if not np.all(np.isfinite(x[:6])):
+    if not all(map(math.isfinite, x[:6].tolist())):
         raise NonFiniteError(f"x_nav must be finite; found {x[:6].tolist()}")
     return x
 
@@ -281,26 +281,34 @@ def protection_step(state, y, x_nav, alpha, vehicle, limits, settings=PathProtec
     lim = np.asarray(limits, dtype=float)
     if y.shape != (3,) or lim.shape != (3,):
         raise DimensionError(f"y and limits must have shape (3,); found {y.shape} and {lim.shape}")
-    if not (np.all(np.isfinite(y)) and np.all(np.isfinite(lim)) and np.all(lim > 0.0)):
+    if not (all(map(math.isfinite, y.tolist())) and all(math.isfinite(v) and v > 0.0 for v in lim.tolist())):
         raise NonFiniteError(f"y must be finite and limits finite and > 0; found {y.tolist()}, "
                              f"{lim.tolist()}")
+    # three quantities, element by element in floats (numpy on 3-vectors cost ~0.15 ms a period)
     T = settings.period
+    ys, ls = y.tolist(), lim.tolist()
     if state.y is None:
-        y_dot = np.zeros(3)
+        yd = [0.0, 0.0, 0.0]
     else:
         w = T / (settings.rate_filter + T)          # first-order filter, backward Euler
-        prev = np.zeros(3) if state.y_dot is None else np.asarray(state.y_dot, dtype=float)
-        y_dot = (1.0 - w) * prev + w * (y - state.y) / T
-    r = (y + settings.lead * np.maximum(y_dot, 0.0)) / lim
-    e = np.maximum(r - settings.onset, 0.0)
+        prev = [0.0, 0.0, 0.0] if state.y_dot is None else np.asarray(state.y_dot, dtype=float).tolist()
+        yold = np.asarray(state.y, dtype=float).tolist()
+        yd = [(1.0 - w) * prev[i] + w * (ys[i] - yold[i]) / T for i in range(3)]
+    r = [(ys[i] + settings.lead * max(yd[i], 0.0)) / ls[i] for i in range(3)]
+    e = [max(ri - settings.onset, 0.0) for ri in r]
     target_a = min(settings.alpha_cut_max,
                    e[2] / _dlnn_dalpha(x[0], x[3], alpha, vehicle, settings.dlnn_dalpha_min))
-    target_s = min(settings.sigma_cut_max, settings.k_sigma * float(np.max(e)))
-    ca = state.cut_alpha + float(np.clip(target_a - state.cut_alpha, -settings.alpha_release * T,
-                                         settings.alpha_attack * T))
-    cs = state.cut_sigma + float(np.clip(target_s - state.cut_sigma, -settings.sigma_release * T,
-                                         settings.sigma_attack * T))
-    return ProtectionState(max(0.0, ca), max(0.0, cs), y.copy(), y_dot)
+    target_s = min(settings.sigma_cut_max, settings.k_sigma * max(e))
+    ca = state.cut_alpha + _clip(target_a - state.cut_alpha, -settings.alpha_release * T,
+                                 settings.alpha_attack * T)
+    cs = state.cut_sigma + _clip(target_s - state.cut_sigma, -settings.sigma_release * T,
+                                 settings.sigma_attack * T)
+    return ProtectionState(max(0.0, ca), max(0.0, cs), y.copy(), np.array(yd))
+
+
+def _clip(v, lo, hi):
+    """``np.clip`` of one float."""
+    return min(max(v, lo), hi)
 
 
 def apply_cuts(alpha_cmd, sigma_cmd, cut_alpha, cut_sigma, alpha_min=-math.inf):

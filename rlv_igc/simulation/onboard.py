@@ -199,14 +199,15 @@ class Onboard:
                     self.log["cut_alpha"].append(self.state.cut_alpha)
                     self.log["cut_sigma"].append(self.state.cut_sigma)
                 old, k0 = self._ramp if self._ramp is not None else (self.state, k)
-                c_old = np.array([old.cut_alpha, old.cut_sigma])
-                c_new = np.array([self.state.cut_alpha, self.state.cut_sigma])
-                step = (c_new - c_old) / P
-                j = np.arange(k, k + m) - k0 + 1
-                cuts = c_old + step * np.minimum(j, P)[:, None]
-                rates = np.where((j <= P)[:, None], step / self.dt, 0.0)
-                if np.any(cuts > 0.0) or np.any(rates != 0.0):
-                    A, Ad = cut_commands(A, Ad, cuts, rates, self.vehicle.alpha_min)
+                if (old.cut_alpha, old.cut_sigma, self.state.cut_alpha, self.state.cut_sigma) != (0.0,) * 4:
+                    c_old = np.array([old.cut_alpha, old.cut_sigma])
+                    c_new = np.array([self.state.cut_alpha, self.state.cut_sigma])
+                    step = (c_new - c_old) / P
+                    j = np.arange(k, k + m) - k0 + 1
+                    cuts = c_old + step * np.minimum(j, P)[:, None]
+                    rates = np.where((j <= P)[:, None], step / self.dt, 0.0)
+                    if np.any(cuts > 0.0) or np.any(rates != 0.0):
+                        A, Ad = cut_commands(A, Ad, cuts, rates, self.vehicle.alpha_min)
             res = kernel.run(A, Ad, out=out[done:], x_err=self._x_err(m))
             self._sense(out, done, res.n_done, k)
             done += res.n_done

@@ -31,7 +31,15 @@ change parameterises) untouched; an extra output of the generated C would
 cost nearly nothing but would change the kernel's interface. The estimates
 are needed only at the re-plans (every 1 s), so batching an interval
 changes nothing the guidance sees: the re-plan at ``t_i`` uses the
-samples before ``t_i``. The navigation error of each stretch is drawn
+samples before ``t_i``. For the same reason the estimator runs lazily:
+:meth:`Sensing.sense` measures (IMU, navigation, the sensed load factor
+the limiter reads every 0.1 s) and keeps the measurements; the estimator
+filters all of them at once when an estimate is read (the re-plan's
+keywords, :attr:`Sensing.estimates`, the record). The filter is a
+recursion over samples, so one call on the whole stretch gives the same
+numbers as ten on its 0.1 s periods (tested bit for bit), at a tenth of
+the calls (5.7 of a dispersed flight's 29 CPU-seconds were the estimator
+called every period, cProfile, 2026-12-24). The navigation error of each stretch is drawn
 before it is flown (:meth:`Sensing.x_error`), so the attitude loop inside
 it sees the same navigated state as the sensing afterwards.
 """
@@ -82,7 +90,9 @@ class Sensing:
     Attributes
     ----------
     estimates : ndarray, shape (n_samples, 2)
-        ``[K_L, K_D]`` after each sample (NaN where not flown).
+        ``[K_L, K_D]`` after each sample (NaN where not flown). Reading it
+        (or :attr:`sensed`, or :meth:`resolve_keywords`) first runs the
+        estimator on the samples measured since it last ran (:meth:`flush`).
     load_factor_sensed : ndarray, shape (n_samples,)
         The accelerometers' body-normal load factor ``-f_z / g0`` at each
         sample, g (what a sensed-load limiter may use; NaN where not flown).
@@ -94,10 +104,38 @@ class Sensing:
         self.nav = Navigator(NAVIGATION_ERROR, case.dt, case.seed, enabled=case.navigation_error)
         self.estimator = AeroScaleEstimator(case.vehicle, case.dt)
         self.use_estimates = bool(case.estimator)
-        self.estimates = np.full((int(n_samples), 2), np.nan)
-        self.sensed = np.zeros((int(n_samples), 2), dtype=bool)
+        self._estimates = np.full((int(n_samples), 2), np.nan)
+        self._sensed = np.zeros((int(n_samples), 2), dtype=bool)
         self.load_factor_sensed = np.full(int(n_samples), np.nan)
         self._g0 = float(case.vehicle.g0)
+        self._pending = []              # (k0, x_nav, f_meas) measured, not yet filtered
+
+    @property
+    def estimates(self):
+        """``[K_L, K_D]`` after each sample, shape (n_samples, 2) (NaN where not flown)."""
+        self.flush()
+        return self._estimates
+
+    @property
+    def sensed(self):
+        """Whether each sample updated ``K_L``, ``K_D``, shape (n_samples, 2)."""
+        self.flush()
+        return self._sensed
+
+    def flush(self):
+        """Run the estimator on the samples measured since it last ran (one call for all)."""
+        if not self._pending:
+            return
+        k0 = self._pending[0][0]
+        if len(self._pending) == 1:
+            _, x_nav, f_meas = self._pending[0]
+        else:
+            x_nav = np.concatenate([p[1] for p in self._pending])
+            f_meas = np.concatenate([p[2] for p in self._pending])
+        K = self.estimator.update(x_nav, f_meas)
+        self._pending = []
+        self._estimates[k0:k0 + K.shape[0]] = K
+        self._sensed[k0:k0 + K.shape[0]] = self.estimator.last_sensed
 
     def set_truth(self, vehicle):
         """The truth vehicle changed in flight (a scheduled truth jump): its specific force from now on."""
@@ -111,8 +149,11 @@ class Sensing:
         f_meas, _omega_meas = self.imu.measure(aerodynamic_specific_force(x, self._truth), x[:, 9:12])
         x_nav = self.nav.navigated(x)
         self.load_factor_sensed[k0:k0 + x.shape[0]] = -f_meas[:, 2] / self._g0
-        self.estimates[k0:k0 + x.shape[0]] = self.estimator.update(x_nav, f_meas)
-        self.sensed[k0:k0 + x.shape[0]] = self.estimator.last_sensed
+        if self._pending:               # the filter runs over consecutive samples only
+            k_last, x_last, _ = self._pending[-1]
+            if k0 != k_last + x_last.shape[0]:
+                self.flush()
+        self._pending.append((int(k0), x_nav, f_meas))
 
     def x_error(self, n):
         """The navigation error of the next ``n`` samples, (n, 12), or None (navigation ideal).
@@ -132,6 +173,7 @@ class Sensing:
         a guidance whose ``resolve`` does not take them yet)."""
         if not (self.use_estimates and accepts_aero_scales(guidance)):
             return {}
+        self.flush()
         K_L, K_D = (float(v) for v in self.estimator.estimate)
         return {"lift_scale": K_L, "drag_scale": K_D}
 
