@@ -22,6 +22,7 @@ Usage::
 
     python benchmarks/bench_campaign.py [--indices 0-3] [--store case1-online] [--cluster-runs 4] [--cluster-t-final 1500]
                                         [--compare /path/to/other/checkout] [--compare-first] [--json FILE]
+                                        [--resolver newton|ipopt]
 """
 
 import argparse
@@ -57,6 +58,9 @@ def _spec(guidance="online", t_final=None):
     kw = {"guidance": guidance}
     if t_final is not None:
         kw["t_final"] = float(t_final)
+    resolver = os.environ.get("RLV_IGC_BENCH_RESOLVER")
+    if resolver and "resolver" in {f.name for f in dataclasses.fields(spec)}:
+        kw["resolver"] = resolver          # a checkout from before the Newton re-solve has IPOPT only
     return dataclasses.replace(spec, **kw)
 
 
@@ -151,6 +155,9 @@ def main():
     ap.add_argument("--cluster-runs", type=int, default=4, help="runs flown on 1 and on 2 workers (0: skip)")
     ap.add_argument("--cluster-t-final", type=float, default=1500.0, help="time limit of those runs, s")
     ap.add_argument("--compare-first", action="store_true", help="measure the --compare checkout first in each pair")
+    ap.add_argument("--resolver", default=None, choices=("newton", "ipopt"),
+                    help="the warm re-solves (default: the store's own, IPOPT for the committed stores; "
+                         "ignored by a checkout without the choice)")
     ap.add_argument("--json", default=None, help="write every measurement to this file")
     ap.add_argument("--serve", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--cluster", nargs=3, default=None, help=argparse.SUPPRESS)
@@ -158,6 +165,8 @@ def main():
     if args.store:                     # the measuring and cluster processes read it from the environment
         global STORE
         STORE = os.environ["RLV_IGC_BENCH_STORE"] = args.store
+    if args.resolver:
+        os.environ["RLV_IGC_BENCH_RESOLVER"] = args.resolver
     if args.serve:
         return serve()
     if args.cluster:
@@ -171,7 +180,8 @@ def main():
     roots = [("this", here_root)] + ([("compare", Path(args.compare))] if args.compare else [])
     if args.compare_first:
         roots.reverse()
-    print(f"CPU: {cpu_model()}, {os.cpu_count()} cores; load average at start {load_average():.2f}")
+    print(f"CPU: {cpu_model()}, {os.cpu_count()} cores; load average at start {load_average():.2f}; "
+          f"store {STORE}, re-solves {args.resolver or 'the store''s'}")
     loads = [load_average()]
     checkouts = [Checkout(label, root) for label, root in roots]
     for c in checkouts:
