@@ -1232,6 +1232,22 @@ show("real_failures", fcamp.failure_outcome_figure(REAL))
 # to (35), cost 12 core-seconds per run (11 min 20 s of wall time), and
 # `case1-margin6` 15 (13 min 9 s), each including the one-off numba compile
 # of a fresh checkout.
+#
+# **Measured again after issue 20** (`benchmarks/bench_campaign.py`: runs
+# 0–3 of `case1-online` flown again, the checkout before issue 20 and
+# today's interleaved run by run, on the idle 2-core AMD EPYC, 2026-12-24).
+# An on-line run of these draws costs 11.8 core-seconds against 23.1 before
+# (medians of 4; the same stops at the same times, the same re-solve
+# counts), a baseline run 1.3 against 1.8. The gains: one compiled truth
+# model per vehicle instead of one per run, the warm re-solves by an
+# active-set Newton method with compiled derivatives (5.2 ms median against
+# IPOPT's 22.0 ms), and the flight software between re-solves in compiled
+# code. The default robust scheme of the robust-guidance chapter costs 10.8
+# core-seconds per on-line run (all four of its runs 0–3 fly to $h_f$) and
+# 3.4 per baseline run. So 10,000 on-line runs of the robust scheme take
+# about 30 core-hours: some 56 minutes on 32 single-threaded workers, 28 on
+# 64. The table and the profile of what is left are in
+# `benchmarks/RESULTS_resolve_methods.md`.
 
 # %%
 tt = st.column(online, "task_time_s")
