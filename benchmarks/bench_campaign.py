@@ -181,7 +181,7 @@ def main():
     if args.compare_first:
         roots.reverse()
     print(f"CPU: {cpu_model()}, {os.cpu_count()} cores; load average at start {load_average():.2f}; "
-          f"store {STORE}, re-solves {args.resolver or 'the store''s'}")
+          f"store {STORE}, re-solves {args.resolver or 'as the store was flown'}")
     loads = [load_average()]
     checkouts = [Checkout(label, root) for label, root in roots]
     for c in checkouts:

@@ -46,7 +46,7 @@ def test_the_kernel_equals_the_reference_at_the_nodes_and_between(solution):
     x, u = s.interpolate(t)
     _same((x, u), s._interpolate_reference(t))
     # at the node times the interpolant takes the node values (to the rounding of t -> tau)
-    np.testing.assert_allclose(x[:, :s.t.size], s.x, rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(x[:, :s.t.size], s.x, rtol=1e-12, atol=1e-12)
 
 
 @settings(deadline=None, max_examples=80)

@@ -49,19 +49,6 @@ def _corner(vehicle, **scales):
 
 
 # ------------------------------------------------------------------ specific force
-def test_specific_force_is_the_wind_force_rotated_to_body_axes(vehicle):
-    # the written-out rotation against C_wb^T f_w with wind_from_body (the readable form)
-    from rlv_igc.dynamics.specific_force import wind_from_body
-    from rlv_igc.vehicle.constraints import lift_drag
-
-    x = _states(50, rng=True)
-    x[:, 7] += 0.02
-    L, D = lift_drag(x[:, 0], x[:, 3], x[:, 6], vehicle)
-    f_w = np.stack([-D, np.zeros_like(D), -L], axis=1) / vehicle.mass
-    ref = np.einsum("nji,nj->ni", wind_from_body(x[:, 6], x[:, 7]), f_w)
-    np.testing.assert_allclose(aerodynamic_specific_force(x, vehicle), ref, rtol=1e-14, atol=1e-12)
-
-
 def test_specific_force_is_the_load_factor_and_inverts_at_any_sideslip(vehicle):
     x = _states(50, rng=True)
     f = aerodynamic_specific_force(x, vehicle)

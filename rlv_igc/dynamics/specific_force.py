@@ -83,15 +83,9 @@ def aerodynamic_specific_force(x, vehicle):
     """
     x = _states(x)
     L, D = lift_drag(x[:, 0], x[:, 3], x[:, 6], vehicle)
-    fd, fl = -np.asarray(D) / vehicle.mass, -np.asarray(L) / vehicle.mass     # f_w = [-D, 0, -L] / m
-    a, b = x[:, 6], x[:, 7]
-    ca, sa, cb, sb = np.cos(a), np.sin(a), np.cos(b), np.sin(b)
-    f = np.empty((x.shape[0], 3))
-    # C_wb^T f_w written out (wind_from_body's entries; the same numbers as the einsum with it)
-    f[:, 0] = ca * cb * fd - sa * fl
-    f[:, 1] = sb * fd
-    f[:, 2] = sa * cb * fd + ca * fl
-    return f
+    Fw = np.zeros((x.shape[0], 3))
+    Fw[:, 0], Fw[:, 2] = -np.asarray(D) / vehicle.mass, -np.asarray(L) / vehicle.mass
+    return np.einsum("nji,nj->ni", wind_from_body(x[:, 6], x[:, 7]), Fw)
 
 
 def lift_drag_from_specific_force(f_body, alpha, beta):

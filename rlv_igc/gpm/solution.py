@@ -32,6 +32,15 @@ OUTSIDE_MODES = ("raise", "clip", "extrapolate")
 _WINDOW_RTOL = 1e-12
 
 
+def _kernel_matrix(n, kind, points):
+    """:func:`rlv_igc.gpm.nodes.lg_interpolation_matrix` by the numba kernel (numpy's operations
+    and order: the same numbers), numpy's own past the kernel's row length."""
+    from rlv_igc.gpm._kernels import PAIRWISE_BLOCK, barycentric_matrix
+
+    s, b = _lg_support(n, kind)
+    return (barycentric_matrix if s.size <= PAIRWISE_BLOCK else _barycentric_matrix)(s, b, points)
+
+
 class Solution:
     """Trajectory and diagnostics of one GPM solve.
 
@@ -186,7 +195,7 @@ class Solution:
         >>> bool(abs(sol.interpolate([1.5], outside="clip")[0][0, 0] - sol.xf[0]) < 1e-9)
         True
         """
-        from rlv_igc.gpm._kernels import PAIRWISE_BLOCK, barycentric_matrix, locate   # numba, on first use
+        from rlv_igc.gpm._kernels import locate      # numba, on first use
 
         t = np.atleast_1d(np.asarray(t, dtype=float)).ravel()
         if outside not in OUTSIDE_MODES:
@@ -196,12 +205,19 @@ class Solution:
                else -1.0)
         if locate(t, self.t0, self.tf, self.mesh.breaks, tol, outside == "clip", seg, loc):
             self._local(t, outside)                 # raises the error that names the bad times
-        x = np.empty((self.problem.n_x, t.size))
-        u = np.empty((self.problem.n_u, t.size))
-        # the reference's matrices (in numba, numpy's operations and order) and its products
-        # (numpy), segment by segment: the same numbers, bit for bit (a closed loop that re-plans
-        # carries a last-bit change of its plan into its path maxima)
-        if t.size and (seg == seg[0]).all():
+        return self._evaluate(seg, loc, _kernel_matrix)
+
+    def _interpolate_reference(self, t, *, outside="raise"):
+        """:meth:`interpolate` with numpy's search and matrices: the readable reference of its kernels."""
+        _, seg, loc = self._local(t, outside)
+        return self._evaluate(seg, loc, lg_interpolation_matrix)
+
+    def _evaluate(self, seg, loc, matrix):
+        """States and controls at local ``loc`` of segments ``seg``; ``matrix(n, kind, points)``
+        gives the interpolation matrices (both forms give the same numbers, bit for bit)."""
+        x = np.empty((self.problem.n_x, seg.size))
+        u = np.empty((self.problem.n_u, seg.size))
+        if seg.size and (seg == seg[0]).all():
             groups = ((int(seg[0]), slice(None)),)          # one segment (most calls in flight)
         else:
             groups = ((int(s), seg == s) for s in np.unique(seg))
@@ -209,23 +225,8 @@ class Solution:
             n = int(self.mesh.degrees[s])
             i = int(self.mesh.start[s])
             ls = loc[sel]
-            bm = barycentric_matrix if n < PAIRWISE_BLOCK else _barycentric_matrix
-            x[:, sel] = self.x[:, i:i + n + 1] @ bm(*_lg_support(n, "state"), ls).T
-            u[:, sel] = self.u[:, i + 1:i + n + 1] @ bm(*_lg_support(n, "lg"), ls).T
-        lb, ub = self.problem.u_bounds
-        return x, np.clip(u, lb[:, None], ub[:, None])
-
-    def _interpolate_reference(self, t, *, outside="raise"):
-        """:meth:`interpolate` by interpolation matrices (numpy): the readable reference of its kernel."""
-        t, seg, loc = self._local(t, outside)
-        x = np.empty((self.problem.n_x, t.size))
-        u = np.empty((self.problem.n_u, t.size))
-        for s in np.unique(seg):
-            sel = seg == s
-            n = int(self.mesh.degrees[s])
-            i = int(self.mesh.start[s])
-            x[:, sel] = self.x[:, i:i + n + 1] @ lg_interpolation_matrix(n, "state", loc[sel]).T
-            u[:, sel] = self.u[:, i + 1:i + n + 1] @ lg_interpolation_matrix(n, "lg", loc[sel]).T
+            x[:, sel] = self.x[:, i:i + n + 1] @ matrix(n, "state", ls).T
+            u[:, sel] = self.u[:, i + 1:i + n + 1] @ matrix(n, "lg", ls).T
         lb, ub = self.problem.u_bounds
         return x, np.clip(u, lb[:, None], ub[:, None])
 
